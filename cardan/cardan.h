@@ -192,6 +192,21 @@ cardan_status cardan_matrix_from_quat(const double q[4], double t[9]);
 cardan_status cardan_matrix_from_quat_f(const float q[4], float t[9]);
 
 /**
+ * Angles of quaternion q (convention of cardan_matrix_from_quat, any non-zero
+ * finite scale, q and -q alike) straight from its half angles, without the
+ * matrix and its rotation check (a quaternion is always a rotation): the
+ * results, lock flag and other set of cardan_angles_from_matrix of its
+ * matrix, to within rounding (the lock is decided on the same |cos theta| or
+ * |sin theta|, computed from q).  Errors: CARDAN_ERR_ARG, CARDAN_ERR_NONFINITE,
+ * CARDAN_ERR_DEGENERATE (zero q); on error *out and *alt are left untouched.
+ */
+cardan_status cardan_angles_from_quat(cardan_seq seq, const double q[4], cardan_angles *out,
+                                      cardan_angles *alt);
+/** Float variant of cardan_angles_from_quat. */
+cardan_status cardan_angles_from_quat_f(cardan_seq seq, const float q[4], cardan_angles_f *out,
+                                        cardan_angles_f *alt);
+
+/**
  * Unit quaternion of rotation matrix t (the inverse of cardan_matrix_from_quat),
  * sign chosen so that w >= 0 (w = 0: first non-zero of x, y, z positive).
  * Same input checks as cardan_angles_from_matrix.

@@ -28,6 +28,8 @@
 #define LOCK_THR       CARDAN_LOCK_THRESHOLD
 #define ROT_TOL        CARDAN_ROT_TOL
 #define MARKER_SIN_MIN CARDAN_MARKER_SIN_MIN
+#define QUAT_N_MIN     0x1p-300
+#define QUAT_N_MAX     0x1p300
 /* atan(u) = u + u^3 P(u^2) on |u| <= tan(pi/8): P by Chebyshev interpolation
  * in long double, degree 10 in v = u^2 (truncation 2e-18 rad), rounded to double. */
 /* clang-format off */

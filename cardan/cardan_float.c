@@ -25,6 +25,8 @@
 #define LOCK_THR       CARDAN_LOCK_THRESHOLD_F
 #define ROT_TOL        CARDAN_ROT_TOL_F
 #define MARKER_SIN_MIN CARDAN_MARKER_SIN_MIN_F
+#define QUAT_N_MIN     0x1p-40f
+#define QUAT_N_MAX     0x1p40f
 /* atan(u) = u + u^3 P(u^2) on |u| <= tan(pi/8): P by Chebyshev interpolation
  * in long double, degree 3 in v = u^2 (truncation 2.9e-8 rad), rounded to float. */
 /* clang-format off */

@@ -12,6 +12,8 @@
  *   SQRT, SIN, COS   the libm functions of that type
  *   EPS        the unit roundoff of R (2^-53 or 2^-24)
  *   LOCK_THR, ROT_TOL, MARKER_SIN_MIN   the thresholds of cardan.h
+ *   QUAT_N_MIN, QUAT_N_MAX  the range of |q|^2 that cardan_angles_from_quat
+ *              takes as it is (squares far from underflow and overflow)
  *   ABS        fabs or fabsf
  *   COPYSIGN   copysign or copysignf (a builtin: bit operations, no call)
  *   SINT       the signed integer type of R's width (the SIMD lane masks)
@@ -556,6 +558,32 @@ static HOT_INLINE cardan_status prepare_matrix(const R t[9], R buf[9], const R *
     return CARDAN_OK;
 }
 
+/* Stores the canonical set and, when alt is not NULL, the other set. */
+static HOT_INLINE void put_angles(int euler, R phi, R theta, R psi, R combo, cardan_lock lock,
+                                  ANGLES *out, ANGLES *alt)
+{
+    out->phi = phi;
+    out->theta = theta;
+    out->psi = psi;
+    out->combo = combo;
+    out->lock = lock;
+    out->alt = 0;
+    if (alt != NULL) {
+        alt->phi = add_pi(phi);
+        alt->psi = add_pi(psi);
+        if (euler) {
+            alt->theta = -theta;
+        } else if (theta >= K(0.0)) {
+            alt->theta = wrap_pi((PI_HI - theta) + PI_LO);
+        } else {
+            alt->theta = (-PI_HI - theta) - PI_LO;
+        }
+        alt->combo = combo;
+        alt->lock = lock;
+        alt->alt = 1;
+    }
+}
+
 /* Angles of a prepared rotation m (no checks). */
 static HOT_INLINE void extract(const cardan_seq_info *si, const R m[9], ANGLES *out, ANGLES *alt)
 {
@@ -632,26 +660,7 @@ static HOT_INLINE void extract(const cardan_seq_info *si, const R m[9], ANGLES *
         phi = wrap_pi(combo - sigma * psi) + K(0.0);
     }
     /* the kernel gives no -0; wrap_pi(combo - sigma psi) may (+ 0 there) */
-    out->phi = phi;
-    out->theta = theta;
-    out->psi = psi;
-    out->combo = combo;
-    out->lock = lock;
-    out->alt = 0;
-    if (alt != NULL) {
-        alt->phi = add_pi(phi);
-        alt->psi = add_pi(psi);
-        if (si->euler) {
-            alt->theta = -theta;
-        } else if (theta >= K(0.0)) {
-            alt->theta = wrap_pi((PI_HI - theta) + PI_LO);
-        } else {
-            alt->theta = (-PI_HI - theta) - PI_LO;
-        }
-        alt->combo = combo;
-        alt->lock = lock;
-        alt->alt = 1;
-    }
+    put_angles(si->euler, phi, theta, psi, combo, lock, out, alt);
 }
 
 #if defined(CARDAN_AVX2_DISPATCH)
@@ -832,6 +841,161 @@ cardan_status FN(cardan_matrix_from_quat)(const R q[4], R t[9])
     t[6] = K(2.0) * (x * z + w * y);
     t[7] = K(2.0) * (y * z - w * x);
     t[8] = K(1.0) - K(2.0) * (x * x + y * y);
+    return CARDAN_OK;
+}
+
+/*
+ * Angles straight from a quaternion, by half angles.  The sequence (i, j, k)
+ * with angles (phi, theta, psi) is q = q_i(phi) q_j(theta) q_k(psi), q_a(t)
+ * = (cos t/2, sin t/2 e_a); x_a is the component of q along axis a and e the
+ * parity (e_i x e_j = e e_k).  An Eulerian (i, j, i) q multiplies out to
+ *     (w, x_i) = cos(theta/2) (cos h+, sin h+),  h+ = (phi + psi)/2,
+ *     (x_j, e x_k) = sin(theta/2) (cos h-, sin h-),  h- = (phi - psi)/2,
+ * so h+ and h- are atan2s of those pairs and theta/2 = atan2(|(x_j, x_k)|,
+ * |(w, x_i)|) in [0, pi/2].  A Cardanian q times a quarter turn about j,
+ * q (1 + e_j) = (w - x_j, x_i - e x_k, x_j + w, x_k + e x_i) (unnormalised,
+ * components in i, j, k order), is the Eulerian (i, j, i) quaternion of
+ * (phi, theta + pi/2, -e psi).  Every pair is homogeneous in q (no
+ * normalisation), the sums are exact where they cancel (Sterbenz), and the
+ * two lengths are those of the pairs: no cancellation anywhere.
+ */
+static HOT_INLINE void extract_quat(const cardan_seq_info *si, R n1, R n2, const R pairs[4],
+                                    ANGLES *out, ANGLES *alt)
+{
+    /* z1 = a0 + i a1 = |z1| e^(i h+), z2 = b0 + i b1 = |z2| e^(i h-) */
+    const R a0 = pairs[0];
+    const R a1 = pairs[1];
+    const R b0 = pairs[2];
+    const R b1 = pairs[3];
+    const int cardanian = !si->euler;
+    const int odd = si->parity < 0;
+    /* |sin theta'| = 2 |z1| |z2| / (|z1|^2 + |z2|^2): the matrix path's "small" */
+    const R h1 = SQRT(n1);
+    const R h2 = SQRT(n2);
+    const R sin2 = K(2.0) * h1 * h2;
+    const R n = n1 + n2;
+    /* nearest lock: theta' <= pi/2 (the lower one at pi/2 exactly) determines
+     * phi' + psi' = 2 h+ = arg z1^2, else phi' - psi' = 2 h- = arg z2^2; in
+     * the sequence's angles phi' + psi' = phi - e psi for Cardanian ones */
+    const int lower = n2 <= n1;
+    const int sum = cardanian ? lower == odd : lower;
+    const R c0 = lower ? a0 : b0;
+    const R c1 = lower ? a1 : b1;
+    /* phi = h+ + h- = arg z1 z2; psi' = h+ - h- = arg z1 conj(z2), psi = psi'
+     * or (Cardanian) -e psi': each one atan2 of products, to about 1 ulp like
+     * the matrix path's (a sum of the two half angles would add their errors) */
+    const R p00 = a0 * b0;
+    const R p11 = a1 * b1;
+    const R p01 = a0 * b1;
+    const R p10 = a1 * b0;
+    const R psi_y = (cardanian && !odd) ? p01 - p10 : p10 - p01;
+    LANE_DECL(ys, p01 + p10, psi_y, h2, K(2.0) * c0 * c1);
+    LANE_DECL(xs, p00 - p11, p00 + p11, h1, c0 * c0 - c1 * c1);
+    cardan_lock lock = CARDAN_LOCK_NONE;
+    R phi;
+    R psi;
+    R theta;
+    R combo;
+#if V_N > 1
+    R r[4];
+    atan2_4(LANE_PTR(ys), LANE_PTR(xs), r);
+#define QUAT_ATAN(l) r[l]
+#else
+#define QUAT_ATAN(l) atan2_v(ys[l], xs[l])
+#endif
+    const R half = QUAT_ATAN(2); /* theta'/2 in [0, pi/2] */
+    theta = cardanian ? ((half - PI4_HI) - PI4_LO) * K(2.0) : half + half;
+    if (sin2 <= LOCK_THR * n) {
+        lock = sum ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
+        combo = QUAT_ATAN(3);
+        psi = K(0.0);
+        phi = combo;
+    } else {
+        /* phi and psi directly, also near the lock: z2's components are exact
+         * where they cancel, so its angle is as good as z1's */
+        phi = QUAT_ATAN(0);
+        psi = QUAT_ATAN(1);
+        /* the combination: near the lock directly (to 1 ulp), else from the two */
+        combo = sin2 < K(0.125) * n ? QUAT_ATAN(3) : wrap_pi(sum ? phi + psi : phi - psi) + K(0.0);
+    }
+#undef QUAT_ATAN
+    put_angles(si->euler, phi, theta, psi, combo, lock, out, alt);
+}
+
+/* The two pairs (w', x'_i), (x'_j, e x'_k) of q (x then y of each) and their
+ * squared lengths; returns |q'|^2. */
+static HOT_INLINE R quat_pairs(const cardan_seq_info *si, const R q[4], R pairs[4], R *n1, R *n2)
+{
+    const R w = q[0];
+    const R xi = q[1 + si->p[0]];
+    const R xj = q[1 + si->p[1]];
+    const R xk = si->parity < 0 ? -q[1 + si->p[2]] : q[1 + si->p[2]]; /* e x_k */
+    if (si->euler) {
+        pairs[0] = w;
+        pairs[1] = xi;
+        pairs[2] = xj;
+        pairs[3] = xk;
+    } else {
+        pairs[0] = w - xj;
+        pairs[1] = xi - xk;
+        pairs[2] = xj + w;
+        pairs[3] = xk + xi;
+    }
+    *n1 = pairs[0] * pairs[0] + pairs[1] * pairs[1];
+    *n2 = pairs[2] * pairs[2] + pairs[3] * pairs[3];
+    return *n1 + *n2;
+}
+
+/* u = q times a power of two (exact) with the largest |component| in [1, 2^12). */
+static cardan_status quat_rescale(const R q[4], R u[4])
+{
+    if (!all_finite(q, 4)) {
+        return CARDAN_ERR_NONFINITE;
+    }
+    R mx = K(0.0);
+    for (int i = 0; i < 4; i++) {
+        u[i] = q[i];
+        mx = ABS(q[i]) > mx ? ABS(q[i]) : mx;
+    }
+    if (!(mx > K(0.0))) {
+        return CARDAN_ERR_DEGENERATE;
+    }
+    while (mx >= K(4096.0)) {
+        mx *= K(0x1p-12);
+        for (int i = 0; i < 4; i++) {
+            u[i] *= K(0x1p-12);
+        }
+    }
+    while (mx < K(1.0)) {
+        mx *= K(0x1p12);
+        for (int i = 0; i < 4; i++) {
+            u[i] *= K(0x1p12);
+        }
+    }
+    return CARDAN_OK;
+}
+
+cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
+{
+    if (!seq_ok(seq) || q == NULL || out == NULL) {
+        return CARDAN_ERR_ARG;
+    }
+    const cardan_seq_info *si = &cardan_seq_table[seq];
+    R pairs[4];
+    R n1;
+    R n2;
+    const R n = quat_pairs(si, q, pairs, &n1, &n2);
+    /* squares far from underflow and overflow (NaN fails the test too), else
+     * once more from q scaled by a power of two: |q'|^2 is then in [1, 2^27) */
+    if (!(n >= QUAT_N_MIN && n <= QUAT_N_MAX)) {
+        R u[4];
+        const cardan_status st = quat_rescale(q, u);
+        if (st != CARDAN_OK) {
+            return st;
+        }
+        (void)quat_pairs(si, u, pairs, &n1, &n2);
+    }
+    extract_quat(si, n1, n2, pairs, out, alt);
     return CARDAN_OK;
 }
 

@@ -859,6 +859,319 @@ static void test_quaternion_convention(void)
           "float: 120 degrees about (1,1,1) permutes the axes");
 }
 
+/* ---- angles straight from a quaternion ---- */
+
+/* q_a(t) = (cos t/2, sin t/2 e_a) multiplied in the sequence's order: the
+ * quaternion whose R(q) is the transpose of ref_matrix (checked below). */
+static void ld_seq_quat(const char *name, const ld ang[3], ld q[4])
+{
+    ld r[4] = {1, 0, 0, 0};
+    for (int n = 0; n < 3; n++) {
+        ld e[4] = {cosl(ang[n] / 2), 0, 0, 0};
+        e[1 + name[n] - 'X'] = sinl(ang[n] / 2);
+        ld tmp[4];
+        ld_qmul(r, e, tmp);
+        memcpy(r, tmp, sizeof tmp);
+    }
+    memcpy(q, r, sizeof r);
+}
+
+/* T of a quaternion in long double: the transpose of the active R(q/|q|). */
+static void ld_quat_matrix(const ld in[4], ld t[3][3])
+{
+    const ld n = sqrtl(in[0] * in[0] + in[1] * in[1] + in[2] * in[2] + in[3] * in[3]);
+    const ld w = in[0] / n;
+    const ld x = in[1] / n;
+    const ld y = in[2] / n;
+    const ld z = in[3] / n;
+    const ld r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                        {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                        {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            t[i][j] = r[j][i];
+        }
+    }
+}
+
+typedef struct {
+    double far3, tc, alt, vs_matrix;
+    long lock_differs, n;
+} quat_err;
+
+/* One extraction of sequence s from q (rounded to the type under test). */
+static cardan_status quat_extract(int s, int use_float, const ld ql[4], cardan_angles *a,
+                                  cardan_angles *alt, double qd[4])
+{
+    const cardan_seq seq = seq_of(s);
+    if (use_float) {
+        float qf[4];
+        for (int i = 0; i < 4; i++) {
+            qf[i] = (float)ql[i];
+            qd[i] = qf[i];
+        }
+        cardan_angles_f af;
+        cardan_angles_f bf;
+        const cardan_status st = cardan_angles_from_quat_f(seq, qf, &af, &bf);
+        a->phi = af.phi;
+        a->theta = af.theta;
+        a->psi = af.psi;
+        a->combo = af.combo;
+        a->lock = af.lock;
+        alt->phi = bf.phi;
+        alt->theta = bf.theta;
+        alt->psi = bf.psi;
+        alt->combo = bf.combo;
+        alt->lock = bf.lock;
+        return st;
+    }
+    for (int i = 0; i < 4; i++) {
+        qd[i] = (double)ql[i];
+    }
+    return cardan_angles_from_quat(seq, qd, a, alt);
+}
+
+static void quat_one(int s, int use_float, ld near, long n, quat_err *e)
+{
+    const cardan_seq seq = seq_of(s);
+    const int euler = cardan_seq_is_euler(seq);
+    const double thr = use_float ? (double)CARDAN_LOCK_THRESHOLD_F : CARDAN_LOCK_THRESHOLD;
+    for (long k = 0; k < n; k++) {
+        ld ang[3];
+        random_angles(euler, near, ang);
+        ld ql[4];
+        ld_seq_quat(seq_names[s], ang, ql);
+        /* any scale and sign: 2^-20 .. 2^20 */
+        const ld scale = ldexpl(rng_uniform(1, 2), (int)(rng_next() % 41) - 20) *
+                         ((rng_next() & 1u) ? -1.0L : 1.0L);
+        for (int i = 0; i < 4; i++) {
+            ql[i] *= scale;
+        }
+        cardan_angles a;
+        cardan_angles b;
+        double qd[4];
+        const cardan_status st = quat_extract(s, use_float, ql, &a, &b, qd);
+        e->n++;
+        CHECK(st == CARDAN_OK, "%s status %d", seq_names[s], st);
+        if (st != CARDAN_OK) {
+            return;
+        }
+        CHECK(in_canonical(use_float, euler, a.phi, a.theta, a.psi), "%s canonical range",
+              seq_names[s]);
+        ld qr[4] = {qd[0], qd[1], qd[2], qd[3]};
+        ld tl[3][3];
+        ld_quat_matrix(qr, tl);
+        if (near == 0) {
+            ld ref[3];
+            ref_angles(seq_names[s], tl, ref);
+            const double c = euler ? (double)fabsl(sinl(ref[1])) : (double)fabsl(cosl(ref[1]));
+            if (c > 1e-2) {
+                const double d =
+                    fmax(ref_angdiff(a.phi, ref[0]),
+                         fmax(fabs(a.theta - (double)ref[1]), ref_angdiff(a.psi, ref[2])));
+                e->far3 = fmax(e->far3, d);
+                /* the other set: the same rotation */
+                ld tb[3][3];
+                ref_matrix(seq_names[s], b.phi, b.theta, b.psi, tb);
+                for (int i = 0; i < 9; i++) {
+                    e->alt = fmax(e->alt, (double)fabsl(tb[i / 3][i % 3] - tl[i / 3][i % 3]));
+                }
+                CHECK(b.phi > -M_PI - 1e-6 && b.phi <= M_PI + 1e-6 && b.psi > -M_PI - 1e-6 &&
+                          b.psi <= M_PI + 1e-6,
+                      "alt range");
+            }
+        } else {
+            const int upper = euler ? ang[1] > REF_PI / 2 : ang[1] > 0;
+            const int kind_sum = euler ? !upper : (upper == (cardan_seq_table_parity(s) > 0));
+            CHECK(a.lock == CARDAN_LOCK_NONE || (a.lock == CARDAN_LOCK_SUM) == kind_sum,
+                  "%s lock kind", seq_names[s]);
+            const ld cref = ang[0] + (kind_sum ? 1.0L : -1.0L) * ang[2];
+            const double d = fmax(fabs(a.theta - (double)ang[1]), ref_angdiff(a.combo, cref));
+            const ld sigma = kind_sum ? 1.0L : -1.0L;
+            const double dc = ref_angdiff((ld)a.phi + sigma * (ld)a.psi, (ld)a.combo);
+            e->tc = fmax(e->tc, fmax(d, dc));
+            if (a.lock != CARDAN_LOCK_NONE) {
+                CHECK(a.psi == 0.0 && a.phi == a.combo, "%s at the lock: psi = 0, phi = combo",
+                      seq_names[s]);
+            }
+        }
+        /* the matrix path on the same quaternion: the same lock decision
+         * (up to a hair at the threshold) and the same angles */
+        cardan_angles m;
+        if (use_float) {
+            float qf[4] = {(float)qd[0], (float)qd[1], (float)qd[2], (float)qd[3]};
+            float tf[9];
+            cardan_angles_f mf;
+            (void)cardan_matrix_from_quat_f(qf, tf);
+            (void)cardan_angles_from_matrix_f(seq, tf, &mf, NULL);
+            m.phi = mf.phi;
+            m.theta = mf.theta;
+            m.psi = mf.psi;
+            m.combo = mf.combo;
+            m.lock = mf.lock;
+        } else {
+            double td[9];
+            (void)cardan_matrix_from_quat(qd, td);
+            (void)cardan_angles_from_matrix(seq, td, &m, NULL);
+        }
+        const double c_true = euler ? (double)fabsl(sinl(ang[1])) : (double)fabsl(cosl(ang[1]));
+        if ((a.lock != CARDAN_LOCK_NONE) != (m.lock != CARDAN_LOCK_NONE)) {
+            e->lock_differs++;
+            CHECK(fabs(c_true - thr) < 1e-3 * thr, "%s lock flag differs from the matrix path's",
+                  seq_names[s]);
+        } else {
+            /* phi and psi scaled by |cos theta| (|sin theta|): rounding the
+             * matrix moves them by about eps / c */
+            double d = fmax(fabs(a.theta - m.theta), ref_angdiff(a.combo, m.combo));
+            if (c_true > 1e-2) {
+                d = fmax(d, c_true * fmax(ref_angdiff(a.phi, m.phi), ref_angdiff(a.psi, m.psi)));
+            }
+            e->vs_matrix = fmax(e->vs_matrix, d);
+        }
+    }
+}
+
+static void quat_run(int use_float)
+{
+    quat_err far = {0};
+    quat_err near = {0};
+    const long n = 20000;
+    for (int s = 0; s < 12; s++) {
+        quat_one(s, use_float, 0, n, &far);
+        static const ld nears[5] = {1e-2L, 1e-3L, 1e-6L, 1e-9L, 1e-13L};
+        for (int k = 0; k < 5; k++) {
+            quat_one(s, use_float, nears[k], n / 8, &near);
+        }
+    }
+    const double lf = use_float ? 6e-7 : 2e-15;
+    const double ln = use_float ? 1e-6 : 4e-15;
+    const double la = use_float ? 1e-6 : 4e-15;
+    CHECK(far.far3 <= lf, "far %.3g > %.3g", far.far3, lf);
+    CHECK(near.tc <= ln, "near theta/combo %.3g > %.3g", near.tc, ln);
+    CHECK(far.alt <= la, "other set %.3g > %.3g", far.alt, la);
+    const double vm = fmax(far.vs_matrix, near.vs_matrix);
+    CHECK(vm <= 2 * lf, "vs matrix path %.3g", vm);
+    test_figure(use_float ? "quat float worst" : "quat double worst",
+                "%ld quaternions (scales 2^-20..2^20): far(3 angles) %.3g rad, near-lock "
+                "theta/combo %.3g rad, other set %.3g, vs the matrix path %.3g rad, lock "
+                "decisions differing %ld (all at the threshold)",
+                far.n + near.n, far.far3, near.tc, far.alt, vm,
+                far.lock_differs + near.lock_differs);
+}
+
+static void test_quat_extraction_double(void)
+{
+    quat_run(0);
+}
+
+static void test_quat_extraction_float(void)
+{
+    quat_run(1);
+}
+
+/* The premise of the half-angle method and the exact locks, every sequence. */
+static void test_quat_extraction_exact(void)
+{
+    for (int s = 0; s < 12; s++) {
+        const cardan_seq seq = seq_of(s);
+        const int euler = cardan_seq_is_euler(seq);
+        /* q_i q_j q_k is the quaternion of ref_matrix (the convention) */
+        const ld ang[3] = {0.3L, euler ? 1.1L : -0.7L, 2.9L};
+        ld ql[4];
+        ld_seq_quat(seq_names[s], ang, ql);
+        ld tq[3][3];
+        ld tr[3][3];
+        ld_quat_matrix(ql, tq);
+        ref_matrix(seq_names[s], ang[0], ang[1], ang[2], tr);
+        double dm = 0;
+        for (int i = 0; i < 9; i++) {
+            dm = fmax(dm, (double)fabsl(tq[i / 3][i % 3] - tr[i / 3][i % 3]));
+        }
+        CHECK(dm < 1e-17, "%s: q_i q_j q_k is not the quaternion of T (%.3g)", seq_names[s], dm);
+        /* exactly singular: theta' = 0 or pi, both kinds */
+        for (int upper = 0; upper < 2; upper++) {
+            const ld la[3] = {1.25L, lock_theta(euler, upper), -0.5L};
+            ld qs[4];
+            ld_seq_quat(seq_names[s], la, qs);
+            const int kind_sum = euler ? !upper : (upper == (cardan_seq_table_parity(s) > 0));
+            const ld cref = la[0] + (kind_sum ? 1.0L : -1.0L) * la[2];
+            for (int f = 0; f < 2; f++) {
+                cardan_angles a;
+                cardan_angles b;
+                double qd[4];
+                CHECK(quat_extract(s, f, qs, &a, &b, qd) == CARDAN_OK, "status");
+                const double tol = f ? 1e-6 : 4e-15;
+                CHECK(a.lock == (kind_sum ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF) && a.psi == 0.0 &&
+                          a.phi == a.combo && fabs(a.theta - (double)la[1]) <= tol &&
+                          ref_angdiff(a.combo, cref) <= tol,
+                      "%s %s lock (%s): lock %d theta %.17g combo %.17g (want %.17g)", seq_names[s],
+                      upper ? "upper" : "lower", f ? "float" : "double", a.lock, a.theta, a.combo,
+                      (double)cref);
+                CHECK(b.lock == a.lock && b.alt == 1, "%s alt at the lock", seq_names[s]);
+            }
+        }
+        /* q and -q, extreme scales: the same angles */
+        const double q0[4] = {0.5, -0.1, 0.7, 0.2};
+        cardan_angles r0;
+        CHECK(cardan_angles_from_quat(seq, q0, &r0, NULL) == CARDAN_OK, "status");
+        static const double scales[6] = {-1.0, 1e-300, 3e300, 4.9e-324 / 0.1, -1e-200, 1e150};
+        for (int k = 0; k < 6; k++) {
+            double qs[4];
+            for (int i = 0; i < 4; i++) {
+                qs[i] = q0[i] * scales[k];
+            }
+            if (k == 3) {
+                qs[0] = 5e-324; /* denormals only */
+                qs[1] = 0;
+                qs[2] = 1e-323;
+                qs[3] = 0;
+            }
+            cardan_angles r;
+            CHECK(cardan_angles_from_quat(seq, qs, &r, NULL) == CARDAN_OK, "scale %g", scales[k]);
+            if (k != 3) {
+                CHECK(ref_angdiff(r.phi, r0.phi) < 1e-15 && fabs(r.theta - r0.theta) < 1e-15 &&
+                          ref_angdiff(r.psi, r0.psi) < 1e-15,
+                      "%s scale %g changes the angles", seq_names[s], scales[k]);
+            }
+        }
+        const float qf0[4] = {0.5f, -0.1f, 0.7f, 0.2f};
+        cardan_angles_f rf0;
+        CHECK(cardan_angles_from_quat_f(seq, qf0, &rf0, NULL) == CARDAN_OK, "status");
+        static const float fscales[4] = {-1.0f, 1e-30f, 3e37f, 1e-38f};
+        for (int k = 0; k < 4; k++) {
+            float qs[4];
+            for (int i = 0; i < 4; i++) {
+                qs[i] = qf0[i] * fscales[k];
+            }
+            cardan_angles_f r;
+            CHECK(cardan_angles_from_quat_f(seq, qs, &r, NULL) == CARDAN_OK &&
+                      ref_angdiff(r.phi, rf0.phi) < 1e-6 && fabs(r.theta - rf0.theta) < 1e-6 &&
+                      ref_angdiff(r.psi, rf0.psi) < 1e-6,
+                  "%s float scale %g", seq_names[s], (double)fscales[k]);
+        }
+    }
+    /* errors, *out untouched */
+    cardan_angles a = {9, 9, 9, 9, CARDAN_LOCK_NONE, 0};
+    const double z[4] = {0, 0, 0, 0};
+    const double nq[4] = {1, NAN, 0, 0};
+    const double iq[4] = {INFINITY, 0, 0, 0};
+    const double ok[4] = {1, 0, 0, 0};
+    CHECK(cardan_angles_from_quat(CARDAN_XYZ, z, &a, NULL) == CARDAN_ERR_DEGENERATE, "zero");
+    CHECK(cardan_angles_from_quat(CARDAN_XYZ, nq, &a, NULL) == CARDAN_ERR_NONFINITE, "NaN");
+    CHECK(cardan_angles_from_quat(CARDAN_ZXZ, iq, &a, NULL) == CARDAN_ERR_NONFINITE, "Inf");
+    CHECK(cardan_angles_from_quat(CARDAN_XYZ, NULL, &a, NULL) == CARDAN_ERR_ARG, "NULL q");
+    CHECK(cardan_angles_from_quat(CARDAN_XYZ, ok, NULL, NULL) == CARDAN_ERR_ARG, "NULL out");
+    CHECK(cardan_angles_from_quat((cardan_seq)12, ok, &a, NULL) == CARDAN_ERR_ARG, "bad seq");
+    CHECK(a.phi == 9 && a.theta == 9 && a.psi == 9, "out untouched on error");
+    const float zf[4] = {0, 0, 0, 0};
+    const float nf[4] = {0, 0, NAN, 1};
+    cardan_angles_f af;
+    CHECK(cardan_angles_from_quat_f(CARDAN_YZX, zf, &af, NULL) == CARDAN_ERR_DEGENERATE,
+          "float zero");
+    CHECK(cardan_angles_from_quat_f(CARDAN_YZX, nf, &af, NULL) == CARDAN_ERR_NONFINITE,
+          "float NaN");
+}
+
 /* ---- joints ---- */
 
 static void test_joint_angles(void)
@@ -1264,6 +1577,9 @@ static const test_case cases[] = {
     TEST(test_tracker_trajectories),
     TEST(test_tracker_reset_and_errors),
     TEST(test_quaternion_convention),
+    TEST(test_quat_extraction_exact),
+    TEST(test_quat_extraction_double),
+    TEST(test_quat_extraction_float),
     TEST(test_joint_angles),
     TEST(test_frame_from_markers),
     TEST(test_rates),
