@@ -245,7 +245,8 @@ cardan_status cardan_joint_angles_f(cardan_seq seq, const float t_pg[9], const f
 
 /**
  * Joint angles from the two segments' quaternions in the global frame
- * (q_dp = conj(q_p) * q_d).  CARDAN_ERR_DEGENERATE for a zero quaternion.
+ * (q_dp = conj(q_p) * q_d, then cardan_angles_from_quat).  CARDAN_ERR_DEGENERATE for a
+ * zero quaternion.
  */
 cardan_status cardan_joint_angles_quat(cardan_seq seq, const double q_p[4], const double q_d[4],
                                        cardan_angles *out, cardan_angles *alt);

@@ -851,8 +851,8 @@ cardan_status FN(cardan_matrix_from_quat)(const R q[4], R t[9])
  * parity (e_i x e_j = e e_k).  An Eulerian (i, j, i) q multiplies out to
  *     (w, x_i) = cos(theta/2) (cos h+, sin h+),  h+ = (phi + psi)/2,
  *     (x_j, e x_k) = sin(theta/2) (cos h-, sin h-),  h- = (phi - psi)/2,
- * so h+ and h- are atan2s of those pairs and theta/2 = atan2(|(x_j, x_k)|,
- * |(w, x_i)|) in [0, pi/2].  A Cardanian q times a quarter turn about j,
+ * so h+ and h- are the angles of those pairs (z1 and z2 below) and theta =
+ * atan2(2 |z1| |z2|, |z1|^2 - |z2|^2) in [0, pi].  A Cardanian q times a quarter turn about j,
  * q (1 + e_j) = (w - x_j, x_i - e x_k, x_j + w, x_k + e x_i) (unnormalised,
  * components in i, j, k order), is the Eulerian (i, j, i) quaternion of
  * (phi, theta + pi/2, -e psi).  Every pair is homogeneous in q (no
@@ -889,8 +889,13 @@ static HOT_INLINE void extract_quat(const cardan_seq_info *si, R n1, R n2, const
     const R p01 = a0 * b1;
     const R p10 = a1 * b0;
     const R psi_y = (cardanian && !odd) ? p01 - p10 : p10 - p01;
-    LANE_DECL(ys, p01 + p10, psi_y, h2, K(2.0) * c0 * c1);
-    LANE_DECL(xs, p00 - p11, p00 + p11, h1, c0 * c0 - c1 * c1);
+    /* theta from sin theta' = 2 |z1| |z2| / n and cos theta' = (n1 - n2) / n;
+     * for a Cardanian sequence theta = theta' - pi/2, so (sin, cos) theta =
+     * (n2 - n1, 2 |z1| |z2|) / n: exact 0 at n1 = n2, no pi/2 to subtract */
+    const R th_y = cardanian ? n2 - n1 : sin2;
+    const R th_x = cardanian ? sin2 : n1 - n2;
+    LANE_DECL(ys, p01 + p10, psi_y, th_y, K(2.0) * c0 * c1);
+    LANE_DECL(xs, p00 - p11, p00 + p11, th_x, c0 * c0 - c1 * c1);
     cardan_lock lock = CARDAN_LOCK_NONE;
     R phi;
     R psi;
@@ -903,8 +908,7 @@ static HOT_INLINE void extract_quat(const cardan_seq_info *si, R n1, R n2, const
 #else
 #define QUAT_ATAN(l) atan2_v(ys[l], xs[l])
 #endif
-    const R half = QUAT_ATAN(2); /* theta'/2 in [0, pi/2] */
-    theta = cardanian ? ((half - PI4_HI) - PI4_LO) * K(2.0) : half + half;
+    theta = QUAT_ATAN(2);
     if (sin2 <= LOCK_THR * n) {
         lock = sum ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
         combo = QUAT_ATAN(3);
@@ -1121,12 +1125,7 @@ cardan_status FN(cardan_joint_angles_quat)(cardan_seq seq, const R q_p[4], const
     p[3] = -p[3];
     R q[4];
     (void)FN(cardan_quat_multiply)(p, d, q);
-    R t[9];
-    st = FN(cardan_matrix_from_quat)(q, t);
-    if (st != CARDAN_OK) {
-        return st;
-    }
-    return FN(cardan_angles_from_matrix)(seq, t, out, alt);
+    return FN(cardan_angles_from_quat)(seq, q, out, alt);
 }
 
 /* ---- markers ---- */

@@ -576,14 +576,15 @@ static int compute_joint(node *n)
 static int compute_segment(node *n, float qf[4], int32_t qi[4])
 {
     node_output *o = &n->out;
-    float t[9];
+    cardan_angles_f c;
     cardan_angles_f a;
     seg_quat(n, 0, qf, qi);
     if (n->cfg.path == NODE_PATH_FIXED) {
         return segment_fixed(n, qi);
     }
-    if (cardan_matrix_from_quat_f(qf, t) != CARDAN_OK ||
-        cardan_tracker_update_f(&n->tr_seg_f, t, &a) != CARDAN_OK) {
+    /* straight from the quaternion: no matrix, no rotation check */
+    if (cardan_angles_from_quat_f((cardan_seq)n->cfg.seq, qf, &c, NULL) != CARDAN_OK ||
+        cardan_tracker_update_angles_f(&n->tr_seg_f, &c, &a) != CARDAN_OK) {
         return 0;
     }
     angles_from_f(&a, o->seg_cdeg, &o->seg_lock, &o->seg_alt);

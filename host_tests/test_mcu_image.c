@@ -229,7 +229,7 @@ static void test_images_link_the_node_loop(void)
         }
         const int fl = map_soft_float_members(names, sizeof names);
         const int fenc = map_has_function("canp_encode_quat");
-        const int fkern = map_has_function("cardan_tracker_update_f");
+        const int fkern = map_has_function("cardan_angles_from_quat_f");
         if (p == 0) {
             CHECK(fenc && fkern && fl > 0,
                   "g4: float path missing (encoder %d kernel %d libgcc %d)", fenc, fkern, fl);
