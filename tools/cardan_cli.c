@@ -379,9 +379,7 @@ static cardan_status angles_double(const cli_opts *o, const double *v, cardan_an
                        : cardan_joint_angles(o->seq, v, v + 9, c, a);
     }
     if (o->quat) {
-        double t[9];
-        const cardan_status st = cardan_matrix_from_quat(v, t);
-        return st != CARDAN_OK ? st : cardan_angles_from_matrix(o->seq, t, c, a);
+        return cardan_angles_from_quat(o->seq, v, c, a);
     }
     return cardan_angles_from_matrix(o->seq, v, c, a);
 }
@@ -395,9 +393,7 @@ static cardan_status angles_float(const cli_opts *o, const float *v, cardan_angl
                        : cardan_joint_angles_f(o->seq, v, v + 9, c, a);
     }
     if (o->quat) {
-        float t[9];
-        const cardan_status st = cardan_matrix_from_quat_f(v, t);
-        return st != CARDAN_OK ? st : cardan_angles_from_matrix_f(o->seq, t, c, a);
+        return cardan_angles_from_quat_f(o->seq, v, c, a);
     }
     return cardan_angles_from_matrix_f(o->seq, v, c, a);
 }
