@@ -879,8 +879,10 @@ static HOT_INLINE void extract_quat(const cardan_seq_info *si, R n1, R n2, const
      * the sequence's angles phi' + psi' = phi - e psi for Cardanian ones */
     const int lower = n2 <= n1;
     const int sum = cardanian ? lower == odd : lower;
-    const R c0 = lower ? a0 : b0;
-    const R c1 = lower ? a1 : b1;
+    /* (a select of values, not a branch: lower is a coin toss) */
+    const R lw = lower ? K(1.0) : K(0.0);
+    const R c0 = lw * a0 + (K(1.0) - lw) * b0;
+    const R c1 = lw * a1 + (K(1.0) - lw) * b1;
     /* phi = h+ + h- = arg z1 z2; psi' = h+ - h- = arg z1 conj(z2), psi = psi'
      * or (Cardanian) -e psi': each one atan2 of products, to about 1 ulp like
      * the matrix path's (a sum of the two half angles would add their errors) */
@@ -920,7 +922,11 @@ static HOT_INLINE void extract_quat(const cardan_seq_info *si, R n1, R n2, const
         phi = QUAT_ATAN(0);
         psi = QUAT_ATAN(1);
         /* the combination: near the lock directly (to 1 ulp), else from the two */
+#if V_N > 1
+        combo = r[3]; /* computed anyway (a lane of the same vectors) */
+#else
         combo = sin2 < K(0.125) * n ? QUAT_ATAN(3) : wrap_pi(sum ? phi + psi : phi - psi) + K(0.0);
+#endif
     }
 #undef QUAT_ATAN
     put_angles(si->euler, phi, theta, psi, combo, lock, out, alt);
@@ -979,12 +985,10 @@ static cardan_status quat_rescale(const R q[4], R u[4])
     return CARDAN_OK;
 }
 
-cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
+/* cardan_angles_from_quat for one sequence (q and out checked). */
+static HOT_INLINE cardan_status angles_from_quat(const cardan_seq_info *si, const R q[4], ANGLES *out,
+                                                 ANGLES *alt)
 {
-    if (!seq_ok(seq) || q == NULL || out == NULL) {
-        return CARDAN_ERR_ARG;
-    }
-    const cardan_seq_info *si = &cardan_seq_table[seq];
     R pairs[4];
     R n1;
     R n2;
@@ -1001,6 +1005,39 @@ cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *
     }
     extract_quat(si, n1, n2, pairs, out, alt);
     return CARDAN_OK;
+}
+
+cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
+{
+    if (!seq_ok(seq) || q == NULL || out == NULL) {
+        return CARDAN_ERR_ARG;
+    }
+#if V_N > 1
+    /* SIMD hosts: one copy per sequence, axes and parity as constants */
+    static const cardan_seq_info seq_const[CARDAN_SEQ_COUNT] = CARDAN_SEQ_TABLE_INIT;
+    switch (seq) {
+#define SEQ_CASE(s)                                                                                \
+    case s:                                                                                        \
+        return angles_from_quat(&seq_const[s], q, out, alt)
+        SEQ_CASE(CARDAN_XYZ);
+        SEQ_CASE(CARDAN_XZY);
+        SEQ_CASE(CARDAN_YXZ);
+        SEQ_CASE(CARDAN_YZX);
+        SEQ_CASE(CARDAN_ZXY);
+        SEQ_CASE(CARDAN_ZYX);
+        SEQ_CASE(CARDAN_XYX);
+        SEQ_CASE(CARDAN_XZX);
+        SEQ_CASE(CARDAN_YXY);
+        SEQ_CASE(CARDAN_YZY);
+        SEQ_CASE(CARDAN_ZXZ);
+        SEQ_CASE(CARDAN_ZYZ);
+#undef SEQ_CASE
+    default:
+        return CARDAN_ERR_ARG;
+    }
+#else
+    return angles_from_quat(&cardan_seq_table[seq], q, out, alt);
+#endif
 }
 
 cardan_status FN(cardan_quat_from_matrix)(const R t[9], R q[4])
