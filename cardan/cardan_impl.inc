@@ -986,8 +986,8 @@ static cardan_status quat_rescale(const R q[4], R u[4])
 }
 
 /* cardan_angles_from_quat for one sequence (q and out checked). */
-static HOT_INLINE cardan_status angles_from_quat(const cardan_seq_info *si, const R q[4], ANGLES *out,
-                                                 ANGLES *alt)
+static HOT_INLINE cardan_status angles_from_quat(const cardan_seq_info *si, const R q[4],
+                                                 ANGLES *out, ANGLES *alt)
 {
     R pairs[4];
     R n1;
