@@ -1016,6 +1016,226 @@ cardan_status cardan_joint_angles_quat_q14(cardan_seq seq, const int16_t q_p[4],
     return joint_quat(seq, p, d, out, alt);
 }
 
+/* ---- angles directly from a quaternion ---- */
+
+/*
+ * Lock threshold on the computed theta' (see cardan_angles_from_quat_q14):
+ * asin(CARDAN_LOCK_THRESHOLD_Q / 2^30) in BAM32, rounded, as THR 2^31 / (pi
+ * 2^30) (683565276 = 2^31 / pi, rounded; the asin term x^3 / 6 is a relative
+ * 1.6e-10): 20861 for the default threshold.
+ */
+#define QUAT_LOCK_BAM                                                                              \
+    ((uint32_t)(((uint64_t)CARDAN_LOCK_THRESHOLD_Q * 683565276u + ((uint64_t)1 << 29)) >> 30))
+
+/*
+ * Largest difference of the two rounded lengths of quat_angles (relative
+ * error 2e-8 each, below 2^31.5) that may hide the other order of the exact
+ * lengths: 256 units, four times the bound.
+ */
+#define QUAT_TIE_BAND 256u
+
+/* Negative-component bits of quat_angles (bit m: component m of (w', x'_i, x'_j, x'_k) < 0). */
+#define QN_W 1u
+#define QN_I 2u
+#define QN_J 4u
+#define QN_K 8u
+
+/*
+ * Left shift that brings m in [1, 2^31) to [2^30, 2^31) (the branches of
+ * atan_octant's normalisation, or one CLZ).
+ */
+static unsigned norm_shift31(uint32_t m)
+{
+#if CARDAN_FIXED_CLZ
+    return (unsigned)__builtin_clz(m) - 1u;
+#else
+    unsigned s = 0u;
+    if (m < (1u << 15)) {
+        m <<= 16;
+        s += 16u;
+    }
+    if (m < (1u << 23)) {
+        m <<= 8;
+        s += 8u;
+    }
+    if (m < (1u << 27)) {
+        m <<= 4;
+        s += 4u;
+    }
+    if (m < (1u << 29)) {
+        m <<= 2;
+        s += 2u;
+    }
+    if (m < (1u << 30)) {
+        s += 1u;
+    }
+    return s;
+#endif
+}
+
+/*
+ * Angles from the Eulerian form (w', x'_i, x'_j, x'_k) of the quaternion
+ * (see cardan_angles_from_quat_q14), given as magnitudes a[] below 2^31
+ * (not all zero) and the negative bits neg (QN_*, clear for a zero
+ * magnitude): h+ = atan2(x'_i, w') and h- = atan2(e x'_k, x'_j) with the
+ * lengths H1 = |(w', x'_i)|, H2 = |(x'_j, x'_k)| of the two vectors,
+ * theta' = 2 atan2(H2, H1) in [0, pi], phi = h+ + h-, psi' = h+ - h-
+ * (modulo 2 pi, exact in BAM32); Cardanian: theta = theta' - pi/2, psi = -e
+ * psi'.  The nearest lock is theta' = 0 for H2 <= H1 (combination 2 h+ =
+ * phi' + psi'), else theta' = pi (2 h- = phi' - psi').  Negating every
+ * component adds pi to h+ and h- (exactly): the same angles for q and -q.
+ */
+static void quat_angles(const cardan_seq_info *si, const uint32_t a[4], unsigned neg,
+                        cardan_angles_q *out, cardan_angles_q *alt)
+{
+    const int odd = si->parity < 0;
+    uint32_t len1;
+    uint32_t len2;
+    const unsigned sp = ((neg & QN_I) ? NEG_Y : 0u) | ((neg & QN_W) ? NEG_X : 0u);
+    /* e x'_k < 0: x'_k < 0 for e = +1, x'_k > 0 (i.e. negative bit clear, magnitude not 0) for
+     * e = -1 */
+    const unsigned kneg = odd ? (a[3] != 0u && !(neg & QN_K)) : (neg & QN_K) != 0u;
+    const unsigned sm = (kneg ? NEG_Y : 0u) | ((neg & QN_J) ? NEG_X : 0u);
+    const uint32_t hp = atan2_abs(a[1], a[0], sp, &len1);
+    const uint32_t hm = atan2_abs(a[3], a[2], sm, &len2);
+    /* theta' / 2 in [0, pi/2]: BAM32 [0, 2^30]; theta' in [0, 2^31] */
+    const uint32_t tp = atan2_abs(len2, len1, 0u, NULL) << 1;
+    int upper = len2 > len1;
+    if ((upper ? len2 - len1 : len1 - len2) <= QUAT_TIE_BAND) {
+        /* near theta' = pi/2 the rounded lengths may be in either order: the exact squares
+         * decide (each below 2^62), a tie giving the lower lock as in the matrix path */
+        upper = (uint64_t)a[2] * a[2] + (uint64_t)a[3] * a[3] >
+                (uint64_t)a[0] * a[0] + (uint64_t)a[1] * a[1];
+    }
+    uint32_t phi = hp + hm;
+    uint32_t psi = hp - hm;
+    const uint32_t combo = upper ? hm << 1 : hp << 1;
+    uint32_t theta = tp;
+    int sum;
+    if (si->euler) {
+        sum = !upper;
+    } else {
+        theta = tp - 0x40000000u;
+        psi = odd ? psi : (uint32_t)(0u - psi);
+        /* phi' + psi' = phi - e psi, phi' - psi' = phi + e psi */
+        sum = upper != odd;
+    }
+    cardan_lock lock = CARDAN_LOCK_NONE;
+    if (tp <= QUAT_LOCK_BAM || tp >= 0x80000000u - QUAT_LOCK_BAM) {
+        lock = sum ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
+        psi = 0u;
+        phi = combo;
+    }
+    out->phi = bam_from_u32(phi);
+    out->theta = bam_from_u32(theta);
+    out->psi = bam_from_u32(psi);
+    out->combo = bam_from_u32(combo);
+    out->lock = lock;
+    out->alt = 0;
+    if (alt != NULL) {
+        alt->phi = bam_from_u32((uint32_t)(phi + 0x80000000u));
+        alt->psi = bam_from_u32((uint32_t)(psi + 0x80000000u));
+        alt->theta =
+            bam_from_u32(si->euler ? (uint32_t)(0u - theta) : (uint32_t)(0x80000000u - theta));
+        alt->combo = out->combo;
+        alt->lock = lock;
+        alt->alt = 1;
+    }
+}
+
+cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], cardan_angles_q *out,
+                                          cardan_angles_q *alt)
+{
+    if (!seq_ok(seq) || q == NULL || out == NULL) {
+        return CARDAN_ERR_ARG;
+    }
+    const cardan_seq_info *si = &cardan_seq_table[seq];
+    const int32_t w = q[0];
+    const int32_t xi = q[1 + si->p[0]];
+    const int32_t xj = q[1 + si->p[1]];
+    const int32_t xk = q[1 + si->p[2]];
+    int32_t v[4];
+    if (si->euler) {
+        v[0] = w;
+        v[1] = xi;
+        v[2] = xj;
+        v[3] = xk;
+    } else {
+        /* q (1 + e_j): |v| <= 2^16 */
+        const int32_t ek = si->parity < 0 ? -xk : xk;
+        const int32_t ei = si->parity < 0 ? -xi : xi;
+        v[0] = w - xj;
+        v[1] = xi - ek;
+        v[2] = xj + w;
+        v[3] = xk + ei;
+    }
+    uint32_t a[4];
+    unsigned neg = 0u;
+    uint32_t mx = 0u;
+    for (unsigned m = 0; m < 4u; m++) {
+        a[m] = abs32u(v[m]);
+        neg |= v[m] < 0 ? 1u << m : 0u;
+        mx |= a[m];
+    }
+    if (mx == 0u) {
+        return CARDAN_ERR_DEGENERATE;
+    }
+    /* exact: the largest magnitude to [2^30, 2^31) */
+    const unsigned sh = norm_shift31(mx);
+    for (unsigned m = 0; m < 4u; m++) {
+        a[m] <<= sh;
+    }
+    quat_angles(si, a, neg, out, alt);
+    return CARDAN_OK;
+}
+
+cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], cardan_angles_q *out,
+                                          cardan_angles_q *alt)
+{
+    if (!seq_ok(seq) || q == NULL || out == NULL) {
+        return CARDAN_ERR_ARG;
+    }
+    const cardan_seq_info *si = &cardan_seq_table[seq];
+    const int64_t w = q[0];
+    const int64_t xi = q[1 + si->p[0]];
+    const int64_t xj = q[1 + si->p[1]];
+    const int64_t xk = q[1 + si->p[2]];
+    int64_t v[4];
+    if (si->euler) {
+        v[0] = w;
+        v[1] = xi;
+        v[2] = xj;
+        v[3] = xk;
+    } else {
+        /* q (1 + e_j): |v| <= 2^32 */
+        const int64_t ek = si->parity < 0 ? -xk : xk;
+        const int64_t ei = si->parity < 0 ? -xi : xi;
+        v[0] = w - xj;
+        v[1] = xi - ek;
+        v[2] = xj + w;
+        v[3] = xk + ei;
+    }
+    uint64_t mx = 0u;
+    for (unsigned m = 0; m < 4u; m++) {
+        mx |= abs64(v[m]);
+    }
+    if (mx == 0u) {
+        return CARDAN_ERR_DEGENERATE;
+    }
+    /* the largest magnitude to [2^30, 2^31): left shifts are exact, a right shift (at most 2
+     * bits) truncates every magnitude alike (q and -q stay symmetric) */
+    const unsigned bl = bitlen64(mx);
+    uint32_t a[4];
+    unsigned neg = 0u;
+    for (unsigned m = 0; m < 4u; m++) {
+        const uint64_t u = abs64(v[m]);
+        a[m] = (uint32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
+        neg |= (v[m] < 0 && a[m] != 0u) ? 1u << m : 0u;
+    }
+    quat_angles(si, a, neg, out, alt);
+    return CARDAN_OK;
+}
+
 /* ---- joints from matrices ---- */
 
 cardan_status cardan_joint_matrix_q30(const int32_t t_pg[9], const int32_t t_dg[9], int32_t t_dp[9])

@@ -48,6 +48,23 @@
  * - psi for c >= 0.25, from a vector of length c: the sine with one
  *   reciprocal of c (7.4e-9 rad).
  * Tables: 908 bytes.  See cardan_matrix_from_quat_q14 for the Q14 input bound.
+ *
+ * Quaternion path (cardan_angles_from_quat_q14/_q30): no matrix and no
+ * rotation check (every non-zero quaternion is a rotation).  A Cardanian
+ * sequence (i, j, k) is turned into the Eulerian (i, j, i) problem by q (1 +
+ * e_j), a quarter turn about j (theta' = theta + pi/2, psi' = -e psi, e the
+ * parity); of the Eulerian form (w', x'_i, x'_j, x'_k), scaled exactly to 31
+ * bits, h+ = atan2(x'_i, w') = (phi + psi') / 2, h- = atan2(e x'_k, x'_j) =
+ * (phi - psi') / 2 and theta' / 2 = atan2(|(x'_j, x'_k)|, |(w', x'_i)|), the
+ * two lengths being the first two atan2's length outputs; phi = h+ + h-,
+ * psi' = h+ - h- and the combination 2 h+ (lower lock) or 2 h- (upper lock),
+ * all exact in BAM32.  Accuracy against the long-double reference of the same
+ * quaternion (host_tests/test_fixed.c: 10^6 random Q14 and Q30 quaternions of
+ * five scales each, near-lock families, exact locks and midpoints): theta and
+ * the combination within 4e-8 rad everywhere (measured 1.7e-8 and 1.1e-8);
+ * phi and psi within 2e-8 rad + 2e-9 rad / c (measured 6e-9 on Q14 inputs at
+ * c >= 1e-2; 5.1e-8 on Q30 inputs, whose Cardanian sums above 2^31 lose up to
+ * two low bits, 5e-10 rad / c).
  */
 #ifndef CARDAN_CARDAN_FIXED_H
 #define CARDAN_CARDAN_FIXED_H
@@ -156,6 +173,29 @@ cardan_status cardan_matrix_from_quat_q14(const int16_t q[4], int32_t t[9]);
 
 /** As cardan_matrix_from_quat_q14 for a Q30 quaternion (int32_t, 1.0 = 2^30, any scale). */
 cardan_status cardan_matrix_from_quat_q30(const int32_t q[4], int32_t t[9]);
+
+/**
+ * Canonical angles (BAM32) of the Q14 quaternion q = (w, x, y, z) (Hamilton,
+ * scalar first, as cardan_matrix_from_quat_q14; any non-zero scale, q and -q
+ * give the same bits) into *out, the other set into *alt (if not NULL),
+ * directly, without the matrix: the semantics of cardan_angles_from_matrix_q30
+ * on cardan_matrix_from_quat_q14(q) (lock flag, combo, psi = 0 and phi =
+ * combo at the lock).  Lock rule: the computed theta' (Eulerian theta, or
+ * Cardanian theta + pi/2) within asin(CARDAN_LOCK_THRESHOLD_Q / 2^30) =
+ * 20861 BAM32 (3.0518e-5 rad) of 0 or pi, inclusive (the flag agrees with
+ * the matrix path's but within 2e-8 of the threshold); the nearest lock, whose
+ * combination combo is, is theta' = 0 when |(w', x'_i)| >= |(x'_j, x'_k)|
+ * (exactly), else pi.  Accuracy: see "Quaternion path" above.  Errors:
+ * CARDAN_ERR_ARG (NULL q or out, bad seq), CARDAN_ERR_DEGENERATE (zero q); on
+ * error *out and *alt are untouched.
+ */
+cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], cardan_angles_q *out,
+                                          cardan_angles_q *alt);
+
+/** As cardan_angles_from_quat_q14 for a Q30 quaternion (int32_t, 1.0 = 2^30, any non-zero scale).
+ */
+cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], cardan_angles_q *out,
+                                          cardan_angles_q *alt);
 
 /* ---- joints ---- */
 

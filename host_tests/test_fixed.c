@@ -999,6 +999,569 @@ static void test_tracker_reset_errors(void)
     CHECK(cardan_tracker_update_angles_q(&tr, &c, &o2) == CARDAN_ERR_ARG, "bad lock value");
 }
 
+/* ---- angles directly from quaternions ---- */
+
+/*
+ * The documented accuracy of cardan_angles_from_quat_q14/_q30 (cardan_fixed.h):
+ * theta and the combination within QDOC_T, phi and psi within QDOC_A + QDOC_B / c.
+ */
+#define QDOC_T 4e-8
+#define QDOC_A 2e-8
+#define QDOC_B 2e-9
+/* Lock-distance band around the threshold in which the two paths may disagree on the flag. */
+#define LOCK_HAIR 2e-8
+
+/*
+ * lock_probe[s][u][g]: T of the exactly locked orientation (phi = gamma, theta at lock u, psi =
+ * 0) for gamma = 0, pi/2, pi, -pi/2.  Every T' with phi + sigma psi = gamma at lock u is such a
+ * matrix, and for any T the trace of T_L(gamma)^T T is a + b cos gamma + c sin gamma, largest
+ * at gamma = the combination of lock u (the scalar part of the relative quaternion is
+ * cos(delta / 2) cos((combo - gamma) / 2)): the reference combination, well conditioned at
+ * and near the lock, from matrices only.
+ */
+static ld lock_probe[12][2][4][3][3];
+
+static void derive_lock_probes(void)
+{
+    for (int s = 0; s < 12; s++) {
+        for (int u = 0; u < 2; u++) {
+            for (int g = 0; g < 4; g++) {
+                ref_matrix(seq_names[s], (ld)g * REF_PI / 2, lock_theta(s, u), 0.0L,
+                           lock_probe[s][u][g]);
+            }
+        }
+    }
+}
+
+static ld trace_tt(ld a[3][3], ld b[3][3])
+{
+    ld r = 0.0L;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            r += a[i][j] * b[i][j];
+        }
+    }
+    return r;
+}
+
+/* The combination of lock u (phi + sigma psi) of the rotation t. */
+static ld combo_ld(int s, int u, ld t[3][3])
+{
+    const ld b = (trace_tt(lock_probe[s][u][0], t) - trace_tt(lock_probe[s][u][2], t)) / 2;
+    const ld c = (trace_tt(lock_probe[s][u][1], t) - trace_tt(lock_probe[s][u][3], t)) / 2;
+    return atan2l(c, b);
+}
+
+typedef struct {
+    double theta;  /* theta, everywhere */
+    double combo;  /* combination, everywhere */
+    double far3;   /* phi and psi, c >= 1e-2 */
+    double scaled; /* phi/psi error * c, c < 1e-2, not locked */
+    double alt;    /* other set, c >= 1e-2 */
+    double
+        vs_mat; /* largest difference to the matrix path (theta, combo; phi, psi for c >= 1e-2) */
+    long n;
+    long locked;
+    long flag_differs; /* lock flag differs from the matrix path's (inside the hair only) */
+} qerr_acc;
+
+/*
+ * One quaternion g (its integer components as long double), already extracted into a
+ * (status st) and its other set b; m the matrix path's result on the same quaternion
+ * (status mst).  Checks against the long-double reference of the quantised quaternion.
+ */
+static void check_quat(int s, const ld g[4], cardan_status st, const cardan_angles_q *a,
+                       const cardan_angles_q *b, cardan_status mst, const cardan_angles_q *m,
+                       qerr_acc *e, const char *what)
+{
+    CHECK(st == CARDAN_OK && mst == CARDAN_OK, "%s %s: status %d / matrix %d", what, seq_names[s],
+          st, mst);
+    if (st != CARDAN_OK || mst != CARDAN_OK) {
+        return;
+    }
+    ld t[3][3];
+    quat_matrix_ld(g, t);
+    ld r[3];
+    ref_angles(seq_names[s], t, r);
+    const ld c = lock_distance(s, r[1]);
+    e->n++;
+    CHECK(in_canonical_q(s, a), "%s %s: theta out of range %ld", what, seq_names[s],
+          (long)a->theta);
+    /* the lock nearest the reference theta; within 1e-9 of the midpoint (where the rounding may
+     * order the two halves of the quaternion either way) either lock's combination */
+    const int upper = is_euler(s) ? r[1] > REF_PI / 2 : r[1] > 0.0L;
+    const ld mid = is_euler(s) ? REF_PI / 2 : 0.0L;
+    const int at_mid = fabsl(r[1] - mid) < 1e-9L;
+    int u = upper;
+    double dc = ref_angdiff(bam_ld(a->combo), combo_ld(s, u, t));
+    if (at_mid) {
+        const double d2 = ref_angdiff(bam_ld(a->combo), combo_ld(s, !u, t));
+        if (d2 < dc) {
+            dc = d2;
+            u = !u;
+        }
+    }
+    const int sigma = lock_sigma[s][u];
+    const double dt = ref_angdiff(bam_ld(a->theta), r[1]);
+    e->theta = fmax(e->theta, dt);
+    e->combo = fmax(e->combo, dc);
+    CHECK(dt <= BOUND && dc <= BOUND, "%s %s: theta err %.3g combo err %.3g (c %.3Lg)", what,
+          seq_names[s], dt, dc, c);
+    CHECK(dt <= QDOC_T && dc <= QDOC_T,
+          "%s %s: theta err %.3g combo err %.3g above the documented %g (c %.3Lg)", what,
+          seq_names[s], dt, dc, QDOC_T, c);
+    /* the lock kind is the nearest lock's, the combination holds exactly */
+    const cardan_lock kind = sigma > 0 ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
+    const uint32_t sum =
+        (uint32_t)((uint32_t)a->phi + (uint32_t)(sigma > 0 ? a->psi : -(int64_t)a->psi));
+    CHECK(sum == (uint32_t)a->combo, "%s %s: phi %+d psi != combo", what, seq_names[s], sigma);
+    /* lock flag: the reference's side of the threshold, and the matrix path's flag */
+    const ld thr = (ld)CARDAN_LOCK_THRESHOLD_Q * 0x1p-30L;
+    if (fabsl(c - thr) > LOCK_HAIR) {
+        CHECK((a->lock != CARDAN_LOCK_NONE) == (c < thr), "%s %s: lock flag %d at c %.6Lg", what,
+              seq_names[s], a->lock, c);
+        CHECK(a->lock == m->lock, "%s %s: lock %d, matrix path %d (c %.6Lg)", what, seq_names[s],
+              a->lock, m->lock, c);
+    } else if (a->lock != m->lock) {
+        e->flag_differs++;
+    }
+    /* the same orientation as the matrix path (within the sum of both documented bounds) */
+    const double mt = ref_angdiff(bam_ld(a->theta), bam_ld(m->theta));
+    /* (at the midpoint the matrix path may have taken the other lock's combination) */
+    const double mc = at_mid ? 0.0 : ref_angdiff(bam_ld(a->combo), bam_ld(m->combo));
+    e->vs_mat = fmax(e->vs_mat, fmax(mt, mc));
+    CHECK(mt <= QDOC_T + DOC_A && mc <= QDOC_T + doc_combo(c),
+          "%s %s: theta %.3g combo %.3g off the matrix path", what, seq_names[s], mt, mc);
+    if (a->lock != CARDAN_LOCK_NONE) {
+        e->locked++;
+        CHECK(a->lock == kind, "%s %s: lock kind %d", what, seq_names[s], a->lock);
+        CHECK(a->psi == 0 && a->phi == a->combo, "%s %s: lock split", what, seq_names[s]);
+    } else {
+        const double dp = ref_angdiff(bam_ld(a->phi), r[0]);
+        const double ds = ref_angdiff(bam_ld(a->psi), r[2]);
+        CHECK(fmax(dp, ds) <= QDOC_A + QDOC_B / (double)c,
+              "%s %s: phi/psi err %.3g at c %.3Lg above the documented bound", what, seq_names[s],
+              fmax(dp, ds), c);
+        if (c >= 1e-2L) {
+            e->far3 = fmax(e->far3, fmax(dp, ds));
+            CHECK(fmax(dp, ds) <= BOUND, "%s %s: far err phi %.3g psi %.3g", what, seq_names[s], dp,
+                  ds);
+            const double mp = ref_angdiff(bam_ld(a->phi), bam_ld(m->phi));
+            const double ms = ref_angdiff(bam_ld(a->psi), bam_ld(m->psi));
+            const double lim = QDOC_A + QDOC_B / (double)c + DOC_A + DOC_B / (double)c;
+            e->vs_mat = fmax(e->vs_mat, fmax(mp, ms));
+            CHECK(mp <= lim && ms <= lim, "%s %s: phi %.3g psi %.3g off the matrix path", what,
+                  seq_names[s], mp, ms);
+        } else {
+            e->scaled = fmax(e->scaled, fmax(dp, ds) * (double)c);
+        }
+    }
+    /* the other set: the canonical one's values moved as documented, and the same rotation */
+    if (b != NULL) {
+        const uint32_t th2 = is_euler(s) ? (uint32_t)0 - (uint32_t)a->theta
+                                         : (uint32_t)0x80000000u - (uint32_t)a->theta;
+        CHECK(b->alt == 1 && a->alt == 0 && b->lock == a->lock && b->combo == a->combo &&
+                  (uint32_t)b->phi == (uint32_t)a->phi + 0x80000000u &&
+                  (uint32_t)b->psi == (uint32_t)a->psi + 0x80000000u && (uint32_t)b->theta == th2,
+              "%s %s: other set", what, seq_names[s]);
+        if (c >= 1e-2L) {
+            ld tb[3][3];
+            ref_matrix(seq_names[s], bam_ld(b->phi), bam_ld(b->theta), bam_ld(b->psi), tb);
+            const double da = (double)mat_diff(tb, t);
+            e->alt = fmax(e->alt, da);
+            CHECK(da <= 2.0 * (QDOC_T + QDOC_A + QDOC_B / (double)c),
+                  "%s %s: other set off the rotation by %.3g", what, seq_names[s], da);
+        }
+    }
+}
+
+static void qreport(const char *what, const qerr_acc *e)
+{
+    test_figure(what,
+                "%ld quaternions (%ld locked): theta %.3g rad, combo %.3g rad, phi/psi (c >= "
+                "1e-2) %.3g rad, near-lock phi/psi err*c %.3g, other set %.3g, vs matrix path "
+                "%.3g rad, lock flags differing inside the +-%g band: %ld",
+                e->n, e->locked, e->theta, e->combo, e->far3, e->scaled, e->alt, e->vs_mat,
+                LOCK_HAIR, e->flag_differs);
+}
+
+/* Extracts the Q14 quaternion q (and -q, which must give the same bits) in sequence s. */
+static void run_q14(int s, const int16_t q[4], qerr_acc *e, const char *what)
+{
+    cardan_angles_q a;
+    cardan_angles_q b;
+    cardan_angles_q m;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&m, 0, sizeof m);
+    const cardan_status st = cardan_angles_from_quat_q14(seq_of(s), q, &a, &b);
+    int32_t t[9];
+    cardan_status mst = cardan_matrix_from_quat_q14(q, t);
+    if (mst == CARDAN_OK) {
+        mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
+    }
+    const ld g[4] = {q[0], q[1], q[2], q[3]};
+    check_quat(s, g, st, &a, &b, mst, &m, e, what);
+    if (q[0] != INT16_MIN && q[1] != INT16_MIN && q[2] != INT16_MIN && q[3] != INT16_MIN) {
+        const int16_t n[4] = {(int16_t)-q[0], (int16_t)-q[1], (int16_t)-q[2], (int16_t)-q[3]};
+        cardan_angles_q an;
+        cardan_angles_q bn;
+        memset(&an, 0, sizeof an);
+        memset(&bn, 0, sizeof bn);
+        CHECK(cardan_angles_from_quat_q14(seq_of(s), n, &an, &bn) == st &&
+                  memcmp(&an, &a, sizeof a) == 0 && memcmp(&bn, &b, sizeof b) == 0,
+              "%s %s: -q differs from q", what, seq_names[s]);
+    }
+}
+
+static void run_q30(int s, const int32_t q[4], qerr_acc *e, const char *what)
+{
+    cardan_angles_q a;
+    cardan_angles_q b;
+    cardan_angles_q m;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&m, 0, sizeof m);
+    const cardan_status st = cardan_angles_from_quat_q30(seq_of(s), q, &a, &b);
+    int32_t t[9];
+    cardan_status mst = cardan_matrix_from_quat_q30(q, t);
+    if (mst == CARDAN_OK) {
+        mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
+    }
+    const ld g[4] = {q[0], q[1], q[2], q[3]};
+    check_quat(s, g, st, &a, &b, mst, &m, e, what);
+    if (q[0] != INT32_MIN && q[1] != INT32_MIN && q[2] != INT32_MIN && q[3] != INT32_MIN) {
+        const int32_t n[4] = {-q[0], -q[1], -q[2], -q[3]};
+        cardan_angles_q an;
+        cardan_angles_q bn;
+        memset(&an, 0, sizeof an);
+        memset(&bn, 0, sizeof bn);
+        CHECK(cardan_angles_from_quat_q30(seq_of(s), n, &an, &bn) == st &&
+                  memcmp(&an, &a, sizeof a) == 0 && memcmp(&bn, &b, sizeof b) == 0,
+              "%s %s: -q differs from q", what, seq_names[s]);
+    }
+}
+
+/* The unit quaternion q scaled by sc and rounded to Q14 / Q30 (0 when all round to zero). */
+static int quant_q14(const ld q[4], ld sc, int16_t o[4])
+{
+    int nz = 0;
+    for (int i = 0; i < 4; i++) {
+        o[i] = (int16_t)llroundl(q[i] * sc * 16384.0L);
+        nz |= o[i] != 0;
+    }
+    return nz;
+}
+
+static int quant_q30(const ld q[4], ld sc, int32_t o[4])
+{
+    int nz = 0;
+    for (int i = 0; i < 4; i++) {
+        o[i] = q30_ld(q[i] * sc);
+        nz |= o[i] != 0;
+    }
+    return nz;
+}
+
+static void test_quat_random(void)
+{
+    /* any scale: unit, half, nearly 2 (the int16_t limit), |q| = 2^10 and 2^6 Q14 units */
+    static const ld scales14[] = {1.0L, 0.5L, 1.98L, 0x1p-4L, 0x1p-8L};
+    static const ld scales30[] = {1.0L, 0.37L, 1.99L, 1e-3L, 1e-6L};
+    qerr_acc e14;
+    qerr_acc e30;
+    memset(&e14, 0, sizeof e14);
+    memset(&e30, 0, sizeof e30);
+    rng_state = 0x7A5C3E1F2B4D6F80u;
+    for (long n = 0; n < 1000000; n++) {
+        const int s = (int)(n % 12);
+        ld q[4];
+        rng_quat(q);
+        if (n & 1) {
+            int32_t q30[4];
+            if (quant_q30(q, scales30[(n / 2) % 5], q30)) {
+                run_q30(s, q30, &e30, "random q30");
+            }
+        } else {
+            int16_t q14[4];
+            if (quant_q14(q, scales14[(n / 2) % 5], q14)) {
+                run_q14(s, q14, &e14, "random q14");
+            }
+        }
+    }
+    qreport("quaternion path, random Q14 (5e5, 12 sequences, 5 scales)", &e14);
+    qreport("quaternion path, random Q30 (5e5, 12 sequences, 5 scales)", &e30);
+}
+
+static void test_quat_near_lock(void)
+{
+    /* theta offsets from the lock: around the threshold (3.0518e-5) and down to exactly 0 */
+    static const ld deltas[] = {1e-3L, 1e-4L,   3.2e-5L, 3.06e-5L, 3.0518e-5L, 3.05e-5L,
+                                3e-5L, 1.5e-5L, 1e-6L,   1e-9L,    0.0L};
+    qerr_acc e;
+    memset(&e, 0, sizeof e);
+    rng_state = 0x3C3C5A5A96966969u;
+    for (int s = 0; s < 12; s++) {
+        for (size_t d = 0; d < sizeof deltas / sizeof deltas[0]; d++) {
+            for (int u = 0; u < 2; u++) {
+                for (int n = 0; n < 200; n++) {
+                    const ld side = (n & 1) ? 1.0L : -1.0L;
+                    const ld theta = lock_theta(s, u) + (u ? -1.0L : 1.0L) * side * deltas[d];
+                    ld t[3][3];
+                    ref_matrix(seq_names[s], rng_range(-REF_PI, REF_PI), theta,
+                               rng_range(-REF_PI, REF_PI), t);
+                    ld q[4];
+                    matrix_quat_ld(t, q);
+                    if (n & 2) {
+                        int32_t q30[4];
+                        (void)quant_q30(q, (n & 4) ? 1.0L : 0.61L, q30);
+                        run_q30(s, q30, &e, "near-lock q30");
+                    } else {
+                        int16_t q14[4];
+                        (void)quant_q14(q, (n & 4) ? 1.0L : 0.61L, q14);
+                        run_q14(s, q14, &e, "near-lock q14");
+                    }
+                }
+            }
+        }
+    }
+    qreport("quaternion path, near lock (delta 1e-3 .. 0, both sides)", &e);
+}
+
+/*
+ * Exactly singular quaternions: Eulerian (w, x_i, 0, 0) at theta = 0 and (0, 0, x_j, x_k) at pi;
+ * Cardanian (w, x_i, -w, -e x_i) at theta = -pi/2 and (w, x_i, w, e x_i) at +pi/2 (components by
+ * axis, e the parity).  Theta is exact there, the lock flagged, psi = 0.
+ */
+static void test_quat_singular(void)
+{
+    qerr_acc e;
+    memset(&e, 0, sizeof e);
+    rng_state = 0x1029384756AFBECDu;
+    for (int s = 0; s < 12; s++) {
+        const int i = seq_names[s][0] - 'X';
+        const int j = seq_names[s][1] - 'X';
+        const int k = 3 - i - j;
+        /* parity of (i, j, k): +1 when cyclic */
+        const int par = (j - i + 3) % 3 == 1 ? 1 : -1;
+        for (int u = 0; u < 2; u++) {
+            for (int n = 0; n < 400; n++) {
+                const ld sc = n < 200 ? 16384.0L : 1073741824.0L * 0.7L;
+                const ld a0 = rng_range(-1, 1) * sc;
+                const ld a1 = rng_range(-1, 1) * sc;
+                ld c[4] = {0, 0, 0, 0}; /* (w, x, y, z) */
+                if (is_euler(s)) {
+                    if (u == 0) {
+                        c[0] = a0;
+                        c[1 + i] = a1;
+                    } else {
+                        c[1 + j] = a0;
+                        c[1 + k] = a1;
+                    }
+                } else {
+                    const ld sg = u == 0 ? -1.0L : 1.0L;
+                    c[0] = a0;
+                    c[1 + i] = a1;
+                    c[1 + j] = sg * a0;
+                    c[1 + k] = sg * (ld)par * a1;
+                }
+                if (n < 200) {
+                    int16_t q14[4];
+                    int nz = 0;
+                    for (int m = 0; m < 4; m++) {
+                        q14[m] = (int16_t)llroundl(c[m]);
+                        nz |= q14[m] != 0;
+                    }
+                    if (!nz) {
+                        continue;
+                    }
+                    run_q14(s, q14, &e, "singular q14");
+                    cardan_angles_q a;
+                    (void)cardan_angles_from_quat_q14(seq_of(s), q14, &a, NULL);
+                    const int32_t th = is_euler(s) ? (u ? INT32_MIN : 0)
+                                                   : (u ? CARDAN_BAM_HALF_PI : -CARDAN_BAM_HALF_PI);
+                    CHECK(a.theta == th && a.lock != CARDAN_LOCK_NONE && a.psi == 0,
+                          "singular q14 %s u=%d: theta %ld lock %d", seq_names[s], u, (long)a.theta,
+                          a.lock);
+                } else {
+                    int32_t q30[4];
+                    int nz = 0;
+                    for (int m = 0; m < 4; m++) {
+                        q30[m] = (int32_t)llroundl(c[m]);
+                        nz |= q30[m] != 0;
+                    }
+                    if (!nz) {
+                        continue;
+                    }
+                    run_q30(s, q30, &e, "singular q30");
+                    cardan_angles_q a;
+                    (void)cardan_angles_from_quat_q30(seq_of(s), q30, &a, NULL);
+                    const int32_t th = is_euler(s) ? (u ? INT32_MIN : 0)
+                                                   : (u ? CARDAN_BAM_HALF_PI : -CARDAN_BAM_HALF_PI);
+                    CHECK(a.theta == th && a.lock != CARDAN_LOCK_NONE && a.psi == 0,
+                          "singular q30 %s u=%d: theta %ld lock %d", seq_names[s], u, (long)a.theta,
+                          a.lock);
+                }
+            }
+        }
+        /* the identity: exact zeros */
+        const int16_t id14[4] = {CARDAN_Q14_ONE, 0, 0, 0};
+        cardan_angles_q a;
+        CHECK(cardan_angles_from_quat_q14(seq_of(s), id14, &a, NULL) == CARDAN_OK && a.phi == 0 &&
+                  a.theta == 0 && a.psi == 0 && a.combo == 0,
+              "%s identity not exact", seq_names[s]);
+    }
+    qreport("quaternion path, exactly singular", &e);
+}
+
+/*
+ * The midpoint between the locks exactly (Eulerian theta = pi/2, Cardanian theta = 0):
+ * |(w', x'_i)| = |(x'_j, x'_k)| in integers (Eulerian (w, x_i, x_j, x_k) = (a, b, +-b, +-a) or
+ * (a, b, +-a, +-b); Cardanian w x_j + e x_i x_k = 0 with x_i = a b, x_k = c d, w = a c, x_j = -e
+ * b d).  The combination is the lower lock's, as in the matrix path.
+ */
+static void test_quat_midpoint(void)
+{
+    double worst = 0.0;
+    long n_ok = 0;
+    rng_state = 0x5A5AF0F01234ABCDu;
+    for (int s = 0; s < 12; s++) {
+        const int i = seq_names[s][0] - 'X';
+        const int j = seq_names[s][1] - 'X';
+        const int k = 3 - i - j;
+        const int par = (j - i + 3) % 3 == 1 ? 1 : -1;
+        for (int n = 0; n < 400; n++) {
+            const int wide = n >= 200;
+            const long lim = wide ? 32767 : 127;
+            long v[4];
+            for (int m = 0; m < 4; m++) {
+                v[m] = (long)(rng_next() % (uint64_t)(2 * lim + 1)) - lim;
+            }
+            ld c[4] = {0, 0, 0, 0};
+            if (is_euler(s)) {
+                const long sa = (n & 1) ? -1 : 1;
+                const long sb = (n & 2) ? -1 : 1;
+                const long a = v[0] * (wide ? 16384 : 64);
+                const long b = v[1] * (wide ? 16384 : 64);
+                c[0] = (ld)a;
+                c[1 + i] = (ld)b;
+                c[1 + j] = (ld)((n & 4) ? sb * b : sa * a);
+                c[1 + k] = (ld)((n & 4) ? sa * a : sb * b);
+            } else {
+                c[1 + i] = (ld)(v[0] * v[1]);
+                c[1 + k] = (ld)(v[2] * v[3]);
+                c[0] = (ld)(v[0] * v[2]);
+                c[1 + j] = (ld)(-par * v[1] * v[3]);
+            }
+            if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) {
+                continue;
+            }
+            cardan_angles_q a;
+            cardan_angles_q mq;
+            int32_t t[9];
+            cardan_status st;
+            cardan_status mst;
+            if (wide) {
+                const int32_t q30[4] = {(int32_t)c[0], (int32_t)c[1], (int32_t)c[2], (int32_t)c[3]};
+                st = cardan_angles_from_quat_q30(seq_of(s), q30, &a, NULL);
+                mst = cardan_matrix_from_quat_q30(q30, t);
+            } else {
+                const int16_t q14[4] = {(int16_t)c[0], (int16_t)c[1], (int16_t)c[2], (int16_t)c[3]};
+                st = cardan_angles_from_quat_q14(seq_of(s), q14, &a, NULL);
+                mst = cardan_matrix_from_quat_q14(q14, t);
+            }
+            if (mst == CARDAN_OK) {
+                mst = cardan_angles_from_matrix_q30(seq_of(s), t, &mq, NULL);
+            }
+            CHECK(st == CARDAN_OK && mst == CARDAN_OK, "midpoint %s: status", seq_names[s]);
+            if (st != CARDAN_OK || mst != CARDAN_OK) {
+                continue;
+            }
+            ld tl[3][3];
+            quat_matrix_ld(c, tl);
+            const double dc = ref_angdiff(bam_ld(a.combo), combo_ld(s, 0, tl));
+            const double dm = ref_angdiff(bam_ld(a.combo), bam_ld(mq.combo));
+            worst = fmax(worst, dc);
+            CHECK(dc <= QDOC_T && dm <= QDOC_T + DOC_A + 2 * DOC_B,
+                  "midpoint %s: combo %.3g from the lower lock's, %.3g from the matrix path's",
+                  seq_names[s], dc, dm);
+            n_ok++;
+        }
+    }
+    test_figure("quaternion path, exact midpoints",
+                "%ld quaternions: lower lock's combination within %.3g rad", n_ok, worst);
+}
+
+/* Extreme components (the int16_t/int32_t limits, tiny quaternions) and the argument errors. */
+static void test_quat_edges_errors(void)
+{
+    qerr_acc e;
+    memset(&e, 0, sizeof e);
+    static const int16_t e14[][4] = {
+        {-32768, -32768, -32768, -32768},
+        {32767, -32768, 1, 0},
+        {0, 0, 1, 1},
+        {3, -1, 2, 7},
+        {1, 0, 0, 0},
+        {0, 0, 0, -1},
+        {1, 1, 1, 1},
+        {-32768, 0, 0, 0},
+    };
+    static const int32_t e30[][4] = {
+        {INT32_MIN, INT32_MIN, INT32_MIN, INT32_MIN},
+        {INT32_MAX, 0, 0, INT32_MIN},
+        {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MAX},
+        {0, 0, 0, 1},
+        {5, -3, 0, 0},
+        {123456789, -987654321, 55555, -2},
+    };
+    for (int s = 0; s < 12; s++) {
+        for (size_t k = 0; k < sizeof e14 / sizeof e14[0]; k++) {
+            run_q14(s, e14[k], &e, "extreme q14");
+        }
+        for (size_t k = 0; k < sizeof e30 / sizeof e30[0]; k++) {
+            run_q30(s, e30[k], &e, "extreme q30");
+        }
+    }
+    qreport("quaternion path, extreme components", &e);
+    /* errors: outputs untouched */
+    const int16_t z14[4] = {0, 0, 0, 0};
+    const int32_t z30[4] = {0, 0, 0, 0};
+    const int16_t u14[4] = {CARDAN_Q14_ONE, 0, 0, 0};
+    const int32_t u30[4] = {CARDAN_Q30_ONE, 0, 0, 0};
+    cardan_angles_q sentinel;
+    memset(&sentinel, 0xA5, sizeof sentinel);
+    cardan_angles_q a = sentinel;
+    cardan_angles_q b = sentinel;
+    int32_t t[9];
+    CHECK(cardan_matrix_from_quat_q14(z14, t) == CARDAN_ERR_DEGENERATE, "matrix path zero q14");
+    for (int s = 0; s < 12; s++) {
+        CHECK(cardan_angles_from_quat_q14(seq_of(s), z14, &a, &b) == CARDAN_ERR_DEGENERATE,
+              "zero q14 %s", seq_names[s]);
+        CHECK(cardan_angles_from_quat_q30(seq_of(s), z30, &a, &b) == CARDAN_ERR_DEGENERATE,
+              "zero q30 %s", seq_names[s]);
+    }
+    CHECK(cardan_angles_from_quat_q14((cardan_seq)12, u14, &a, &b) == CARDAN_ERR_ARG, "bad seq");
+    CHECK(cardan_angles_from_quat_q14((cardan_seq)-1, u14, &a, &b) == CARDAN_ERR_ARG, "neg seq");
+    CHECK(cardan_angles_from_quat_q30((cardan_seq)12, u30, &a, &b) == CARDAN_ERR_ARG,
+          "q30 bad seq");
+    CHECK(cardan_angles_from_quat_q30((cardan_seq)-1, u30, &a, &b) == CARDAN_ERR_ARG,
+          "q30 neg seq");
+    CHECK(cardan_angles_from_quat_q14(CARDAN_XYZ, NULL, &a, &b) == CARDAN_ERR_ARG, "NULL q14");
+    CHECK(cardan_angles_from_quat_q30(CARDAN_XYZ, NULL, &a, &b) == CARDAN_ERR_ARG, "NULL q30");
+    CHECK(cardan_angles_from_quat_q14(CARDAN_XYZ, u14, NULL, &b) == CARDAN_ERR_ARG, "NULL out q14");
+    CHECK(cardan_angles_from_quat_q30(CARDAN_XYZ, u30, NULL, &b) == CARDAN_ERR_ARG, "NULL out q30");
+    /* a zero quaternion with a bad seq: the argument error first */
+    CHECK(cardan_angles_from_quat_q14((cardan_seq)12, z14, &a, &b) == CARDAN_ERR_ARG,
+          "zero q14, bad seq");
+    CHECK(memcmp(&a, &sentinel, sizeof a) == 0 && memcmp(&b, &sentinel, sizeof b) == 0,
+          "outputs touched on error");
+    /* alt is optional */
+    CHECK(cardan_angles_from_quat_q14(CARDAN_ZXZ, u14, &a, NULL) == CARDAN_OK &&
+              cardan_angles_from_quat_q30(CARDAN_ZXZ, u30, &a, NULL) == CARDAN_OK,
+          "NULL alt");
+}
+
 /* ---- input errors ---- */
 
 static void test_input_errors(void)
@@ -1241,6 +1804,11 @@ static const test_case cases[] = {
     TEST(test_not_quite_rotation),
     TEST(test_quat_matrix),
     TEST(test_quat_q14_bound),
+    TEST(test_quat_random),
+    TEST(test_quat_near_lock),
+    TEST(test_quat_singular),
+    TEST(test_quat_midpoint),
+    TEST(test_quat_edges_errors),
     TEST(test_joints),
     TEST(test_tracker_paths),
     TEST(test_tracker_lock),
@@ -1252,5 +1820,6 @@ static const test_case cases[] = {
 int main(int argc, char **argv)
 {
     derive_locks();
+    derive_lock_probes();
     return test_run(cases, TEST_COUNT(cases), argc, argv);
 }

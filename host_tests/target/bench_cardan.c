@@ -14,6 +14,7 @@
  * (no other set):
  *   float    cardan_angles_from_matrix_f      (on a CPU with an FPU only)
  *   fixed    cardan_angles_from_matrix_q30
+ *   fixed_quat cardan_angles_from_quat_q14 on the quaternions the matrices come from
  *   naive_f  the seed's formulas with newlib's asinf/acosf and 2 atan2f
  *   naive_d  the same in double with asin/acos and 2 atan2 (soft float on both CPUs)
  *   atan2f   newlib's atan2f alone
@@ -49,6 +50,7 @@ static uint32_t rng_next(void)
 }
 
 static int32_t tq[BENCH_N][9];
+static int16_t tq14[BENCH_N][4];
 
 static void make_inputs(void)
 {
@@ -59,6 +61,9 @@ static void make_inputs(void)
                 q[k] = (int16_t)((int32_t)(rng_next() % 32769u) - 16384);
             }
         } while (q[0] == 0 && q[1] == 0 && q[2] == 0 && q[3] == 0);
+        for (int k = 0; k < 4; k++) {
+            tq14[i][k] = q[k];
+        }
         (void)cardan_matrix_from_quat_q14(q, tq[i]);
     }
 }
@@ -114,6 +119,16 @@ int main(void)
             label("fixed", seqs[s]);
             target_bench_begin();
             (void)cardan_angles_from_matrix_q30(seqs[s], tq[i], &o, NULL);
+            target_bench_end();
+            sink_q = o.phi;
+        }
+    }
+    for (int s = 0; s < 3; s++) {
+        for (int i = 0; i < BENCH_N; i++) {
+            cardan_angles_q o;
+            label("fixed_quat", seqs[s]);
+            target_bench_begin();
+            (void)cardan_angles_from_quat_q14(seqs[s], tq14[i], &o, NULL);
             target_bench_end();
             sink_q = o.phi;
         }
