@@ -13,6 +13,10 @@
  *
  * naive: the seed's formulas, theta = asin(t31) (acos for Eulerian
  * sequences), phi and psi by atan2 of two entries, libm double, no checks.
+ * The quat_* variants extract from the quaternions the rotations were made
+ * from (cardan_angles_from_quat*, Q30 for fixed): a different input, timed
+ * against the same naive matrix baseline; after each sequence a comment line
+ * gives the fixed/float ratio of both inputs (issue 3's 2x target).
  */
 #include <math.h>
 #include <stdint.h>
@@ -62,8 +66,9 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-enum { V_NAIVE, V_DOUBLE, V_FLOAT, V_FIXED, V_COUNT };
-static const char *const vname[V_COUNT] = {"naive", "double", "float", "fixed"};
+enum { V_NAIVE, V_DOUBLE, V_FLOAT, V_QDOUBLE, V_QFLOAT, V_FIXED, V_QFIXED, V_COUNT };
+static const char *const vname[V_COUNT] = {"naive",      "double", "float",     "quat_double",
+                                           "quat_float", "fixed",  "quat_fixed"};
 
 int main(int argc, char **argv)
 {
@@ -83,7 +88,11 @@ int main(int argc, char **argv)
     float *tf = malloc(sizeof(float) * 9 * (size_t)n);
     int32_t *tq = malloc(sizeof(int32_t) * 9 * (size_t)n);
     double *out = malloc(sizeof(double) * 3 * (size_t)n);
-    if (td == NULL || tf == NULL || tq == NULL || out == NULL) {
+    double *qd = malloc(sizeof(double) * 4 * (size_t)n);
+    float *qf = malloc(sizeof(float) * 4 * (size_t)n);
+    int32_t *qq = malloc(sizeof(int32_t) * 4 * (size_t)n);
+    if (td == NULL || tf == NULL || tq == NULL || out == NULL || qd == NULL || qf == NULL ||
+        qq == NULL) {
         fprintf(stderr, "bench: out of memory\n");
         return 1;
     }
@@ -95,6 +104,15 @@ int main(int argc, char **argv)
         const double q[4] = {sqrt(1 - u1) * sin(u2), sqrt(1 - u1) * cos(u2), sqrt(u1) * sin(u3),
                              sqrt(u1) * cos(u3)};
         (void)cardan_matrix_from_quat(q, td + 9 * k);
+        for (int i = 0; i < 4; i++) {
+            qd[4 * k + i] = q[i];
+            qf[4 * k + i] = (float)q[i];
+#ifdef BENCH_FIXED
+            qq[4 * k + i] = cardan_q30_from_double(q[i]);
+#else
+            qq[4 * k + i] = 0;
+#endif
+        }
         for (int i = 0; i < 9; i++) {
             tf[9 * k + i] = (float)td[9 * k + i];
 #ifdef BENCH_FIXED
@@ -136,6 +154,22 @@ int main(int argc, char **argv)
             }
             ns[V_FLOAT][r] = (now_ns() - t0) / (double)n;
             sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k++) {
+                cardan_angles a;
+                (void)cardan_angles_from_quat(seq, qd + 4 * k, &a, NULL);
+                out[3 * k] = a.phi;
+            }
+            ns[V_QDOUBLE][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k++) {
+                cardan_angles_f a;
+                (void)cardan_angles_from_quat_f(seq, qf + 4 * k, &a, NULL);
+                out[3 * k] = (double)a.phi;
+            }
+            ns[V_QFLOAT][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
 #ifdef BENCH_FIXED
             t0 = now_ns();
             for (long k = 0; k < n; k++) {
@@ -144,6 +178,14 @@ int main(int argc, char **argv)
                 out[3 * k] = (double)a.phi;
             }
             ns[V_FIXED][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k++) {
+                cardan_angles_q a;
+                (void)cardan_angles_from_quat_q30(seq, qq + 4 * k, &a, NULL);
+                out[3 * k] = (double)a.phi;
+            }
+            ns[V_QFIXED][r] = (now_ns() - t0) / (double)n;
             sink += out[3 * (n - 1)];
 #endif
             for (int v = 0; v < V_COUNT; v++) {
@@ -159,6 +201,17 @@ int main(int argc, char **argv)
             printf("bench %s %s ns=%.1f ratio=%.3f\n", vname[v], cardan_seq_name(seq),
                    median(ns[v], rounds), median(ratio[v], rounds));
         }
+#ifdef BENCH_FIXED
+        /* fixed / float within each round, for both inputs */
+        double fm[99];
+        double fq[99];
+        for (int r = 0; r < rounds; r++) {
+            fm[r] = ns[V_FIXED][r] / ns[V_FLOAT][r];
+            fq[r] = ns[V_QFIXED][r] / ns[V_QFLOAT][r];
+        }
+        printf("# fixed/float %s matrix=%.2f quat=%.2f\n", cardan_seq_name(seq), median(fm, rounds),
+               median(fq, rounds));
+#endif
         fflush(stdout);
     }
     printf("# checksum %g\n", sink);
@@ -166,5 +219,8 @@ int main(int argc, char **argv)
     free(tf);
     free(tq);
     free(out);
+    free(qd);
+    free(qf);
+    free(qq);
     return 0;
 }
