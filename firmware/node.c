@@ -532,10 +532,11 @@ static void angles_from_q(const cardan_angles_q64 *a, int32_t cdeg[3], uint8_t *
 static int segment_fixed(node *n, const int32_t qi[4])
 {
     node_output *o = &n->out;
-    int32_t t[9];
+    cardan_angles_q c;
     cardan_angles_q64 a;
-    if (cardan_matrix_from_quat_q30(qi, t) != CARDAN_OK ||
-        cardan_tracker_update_q(&n->tr_seg_q, t, &a) != CARDAN_OK) {
+    /* straight from the quaternion: no matrix, no rotation check */
+    if (cardan_angles_from_quat_q30((cardan_seq)n->cfg.seq, qi, &c, NULL) != CARDAN_OK ||
+        cardan_tracker_update_angles_q(&n->tr_seg_q, &c, &a) != CARDAN_OK) {
         return 0;
     }
     angles_from_q(&a, o->seg_cdeg, &o->seg_lock, &o->seg_alt);
