@@ -43,6 +43,13 @@
 #else
 #define CARDAN_FIXED_NOINLINE
 #endif
+/* Inlines the quaternion core into both entry points: one call level less on every target
+ * (code shape only). */
+#if defined(__GNUC__)
+#define CARDAN_FIXED_QINLINE __attribute__((always_inline)) inline
+#else
+#define CARDAN_FIXED_QINLINE
+#endif
 #if !CARDAN_FIXED_THUMB1 && defined(__GNUC__) && UINT_MAX == 0xFFFFFFFFu
 #define CARDAN_FIXED_CLZ 1
 #else
@@ -1034,12 +1041,6 @@ cardan_status cardan_joint_angles_quat_q14(cardan_seq seq, const int16_t q_p[4],
  */
 #define QUAT_TIE_BAND 256u
 
-/* Negative-component bits of quat_angles (bit m: component m of (w', x'_i, x'_j, x'_k) < 0). */
-#define QN_W 1u
-#define QN_I 2u
-#define QN_J 4u
-#define QN_K 8u
-
 /*
  * Left shift that brings m in [1, 2^31) to [2^30, 2^31) (the branches of
  * atan_octant's normalisation, or one CLZ).
@@ -1074,54 +1075,72 @@ static unsigned norm_shift31(uint32_t m)
 }
 
 /*
- * Angles from the Eulerian form (w', x'_i, x'_j, x'_k) of the quaternion
- * (see cardan_angles_from_quat_q14), given as magnitudes a[] below 2^31
- * (not all zero) and the negative bits neg (QN_*, clear for a zero
- * magnitude): h+ = atan2(x'_i, w') and h- = atan2(e x'_k, x'_j) with the
- * lengths H1 = |(w', x'_i)|, H2 = |(x'_j, x'_k)| of the two vectors,
- * theta' = 2 atan2(H2, H1) in [0, pi], phi = h+ + h-, psi' = h+ - h-
- * (modulo 2 pi, exact in BAM32); Cardanian: theta = theta' - pi/2, psi = -e
- * psi'.  The nearest lock is theta' = 0 for H2 <= H1 (combination 2 h+ =
- * phi' + psi'), else theta' = pi (2 h- = phi' - psi').  Negating every
- * component adds pi to h+ and h- (exactly): the same angles for q and -q.
+ * atan2(y, x) in BAM32 of int32_t components (|y|, |x| < 2^31) and its
+ * length in *len, as atan2_abs (0 and length 0 for the zero vector).
  */
-static void quat_angles(const cardan_seq_info *si, const uint32_t a[4], unsigned neg,
-                        cardan_angles_q *out, cardan_angles_q *alt)
+CARDAN_FIXED_NOINLINE static uint32_t quat_atan(int32_t y, int32_t x, uint32_t *len)
 {
-    const int odd = si->parity < 0;
+    const uint32_t ay = abs32u(y);
+    const uint32_t ax = abs32u(x);
+    const unsigned sg = (y < 0 ? NEG_Y : 0u) | (x < 0 ? NEG_X : 0u);
+    if (ay > ax) {
+        return octant_out(atan_octant(ax, ay, len), 1, sg);
+    }
+    return octant_out(atan_octant(ay, ax, len), 0, sg);
+}
+
+/*
+ * Angles from v = (w', x'_i, x'_j, e x'_k), the Eulerian form of the
+ * quaternion (see cardan_angles_from_quat_q14) with e x'_k in place of
+ * x'_k, every |v[m]| below 2^31 and not all zero: h+ = atan2(x'_i, w') and
+ * h- = atan2(e x'_k, x'_j) with the lengths H1 = |(w', x'_i)|, H2 = |(x'_j,
+ * x'_k)| of the two vectors, theta' = 2 atan2(H2, H1) in [0, pi], phi = h+
+ * + h-, psi' = h+ - h- (modulo 2 pi, exact in BAM32); Cardanian: theta =
+ * theta' - pi/2, psi = -e psi'.  The nearest lock is theta' = 0 for H2 <= H1
+ * (combination 2 h+ = phi' + psi'), else theta' = pi (2 h- = phi' - psi').
+ * Negating every component adds pi to h+ and h- (exactly): the same angles
+ * for q and -q.
+ */
+CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const int32_t v[4],
+                                             cardan_angles_q *out, cardan_angles_q *alt)
+{
     uint32_t len1;
     uint32_t len2;
-    const unsigned sp = ((neg & QN_I) ? NEG_Y : 0u) | ((neg & QN_W) ? NEG_X : 0u);
-    /* e x'_k < 0: x'_k < 0 for e = +1, x'_k > 0 (i.e. negative bit clear, magnitude not 0) for
-     * e = -1 */
-    const unsigned kneg = odd ? (a[3] != 0u && !(neg & QN_K)) : (neg & QN_K) != 0u;
-    const unsigned sm = (kneg ? NEG_Y : 0u) | ((neg & QN_J) ? NEG_X : 0u);
-    const uint32_t hp = atan2_abs(a[1], a[0], sp, &len1);
-    const uint32_t hm = atan2_abs(a[3], a[2], sm, &len2);
-    /* theta' / 2 in [0, pi/2]: BAM32 [0, 2^30]; theta' in [0, 2^31] */
-    const uint32_t tp = atan2_abs(len2, len1, 0u, NULL) << 1;
+    const uint32_t hp = quat_atan(v[1], v[0], &len1);
+    const uint32_t hm = quat_atan(v[3], v[2], &len2);
+    /* theta' / 2 = atan2(H2, H1) in [0, pi/2], BAM32 [0, 2^30] (H1, H2 not both 0) */
     int upper = len2 > len1;
+    uint32_t half;
+    if (upper) {
+        half = 0x40000000u - atan_octant(len1, len2, NULL);
+    } else {
+        half = atan_octant(len2, len1, NULL);
+    }
     if ((upper ? len2 - len1 : len1 - len2) <= QUAT_TIE_BAND) {
         /* near theta' = pi/2 the rounded lengths may be in either order: the exact squares
          * decide (each below 2^62), a tie giving the lower lock as in the matrix path */
-        upper = (uint64_t)a[2] * a[2] + (uint64_t)a[3] * a[3] >
-                (uint64_t)a[0] * a[0] + (uint64_t)a[1] * a[1];
+        const uint64_t s1 =
+            (uint64_t)abs32u(v[0]) * abs32u(v[0]) + (uint64_t)abs32u(v[1]) * abs32u(v[1]);
+        const uint64_t s2 =
+            (uint64_t)abs32u(v[2]) * abs32u(v[2]) + (uint64_t)abs32u(v[3]) * abs32u(v[3]);
+        upper = s2 > s1;
     }
+    const uint32_t tp = half << 1; /* theta' in [0, 2^31] */
     uint32_t phi = hp + hm;
     uint32_t psi = hp - hm;
-    const uint32_t combo = upper ? hm << 1 : hp << 1;
+    const uint32_t combo = (upper ? hm : hp) << 1;
     uint32_t theta = tp;
-    int sum;
-    if (si->euler) {
-        sum = !upper;
-    } else {
+    int sum = !upper;
+    if (!si->euler) {
+        const int odd = si->parity < 0;
         theta = tp - 0x40000000u;
         psi = odd ? psi : (uint32_t)(0u - psi);
         /* phi' + psi' = phi - e psi, phi' - psi' = phi + e psi */
         sum = upper != odd;
     }
     cardan_lock lock = CARDAN_LOCK_NONE;
-    if (tp <= QUAT_LOCK_BAM || tp >= 0x80000000u - QUAT_LOCK_BAM) {
+    if (tp - (QUAT_LOCK_BAM + 1u) >= 0x80000000u - 2u * QUAT_LOCK_BAM - 1u) {
+        /* tp <= QUAT_LOCK_BAM or tp >= 2^31 - QUAT_LOCK_BAM (tp <= 2^31) */
         lock = sum ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
         psi = 0u;
         phi = combo;
@@ -1153,39 +1172,42 @@ cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], ca
     const int32_t w = q[0];
     const int32_t xi = q[1 + si->p[0]];
     const int32_t xj = q[1 + si->p[1]];
-    const int32_t xk = q[1 + si->p[2]];
+    const int32_t exk = si->parity < 0 ? -(int32_t)q[1 + si->p[2]] : q[1 + si->p[2]];
     int32_t v[4];
     if (si->euler) {
         v[0] = w;
         v[1] = xi;
         v[2] = xj;
-        v[3] = xk;
+        v[3] = exk;
     } else {
-        /* q (1 + e_j): |v| <= 2^16 */
-        const int32_t ek = si->parity < 0 ? -xk : xk;
-        const int32_t ei = si->parity < 0 ? -xi : xi;
+        /* q (1 + e_j), |v| <= 2^16 */
         v[0] = w - xj;
-        v[1] = xi - ek;
+        v[1] = xi - exk;
         v[2] = xj + w;
-        v[3] = xk + ei;
+        v[3] = exk + xi;
     }
-    uint32_t a[4];
-    unsigned neg = 0u;
-    uint32_t mx = 0u;
-    for (unsigned m = 0; m < 4u; m++) {
-        a[m] = abs32u(v[m]);
-        neg |= v[m] < 0 ? 1u << m : 0u;
-        mx |= a[m];
+    /* exact left shifts, the largest magnitude to [2^30, 2^31): |v| < 2^16 (Eulerian: <= 2^15)
+     * to at most 2^30 first, then one or two bits more for a unit quaternion (largest magnitude
+     * at least 2^13), more for smaller ones */
+    const unsigned base = si->euler ? 15u : 14u;
+    const uint32_t mx = (abs32u(v[0]) | abs32u(v[1]) | abs32u(v[2]) | abs32u(v[3])) << base;
+    unsigned sh = base;
+    if (mx < 0x40000000u) {
+        if (mx >= 0x20000000u) {
+            sh += 1u;
+        } else if (mx >= 0x10000000u) {
+            sh += 2u;
+        } else if (mx == 0u) {
+            return CARDAN_ERR_DEGENERATE;
+        } else {
+            sh += norm_shift31(mx);
+        }
     }
-    if (mx == 0u) {
-        return CARDAN_ERR_DEGENERATE;
-    }
-    /* exact: the largest magnitude to [2^30, 2^31) */
-    const unsigned sh = norm_shift31(mx);
-    for (unsigned m = 0; m < 4u; m++) {
-        a[m] <<= sh;
-    }
-    quat_angles(si, a, neg, out, alt);
+    v[0] = bam_from_u32((uint32_t)v[0] << sh);
+    v[1] = bam_from_u32((uint32_t)v[1] << sh);
+    v[2] = bam_from_u32((uint32_t)v[2] << sh);
+    v[3] = bam_from_u32((uint32_t)v[3] << sh);
+    quat_angles(si, v, out, alt);
     return CARDAN_OK;
 }
 
@@ -1199,40 +1221,34 @@ cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], ca
     const int64_t w = q[0];
     const int64_t xi = q[1 + si->p[0]];
     const int64_t xj = q[1 + si->p[1]];
-    const int64_t xk = q[1 + si->p[2]];
+    const int64_t exk = si->parity < 0 ? -(int64_t)q[1 + si->p[2]] : q[1 + si->p[2]];
     int64_t v[4];
     if (si->euler) {
         v[0] = w;
         v[1] = xi;
         v[2] = xj;
-        v[3] = xk;
+        v[3] = exk;
     } else {
-        /* q (1 + e_j): |v| <= 2^32 */
-        const int64_t ek = si->parity < 0 ? -xk : xk;
-        const int64_t ei = si->parity < 0 ? -xi : xi;
+        /* q (1 + e_j), |v| <= 2^32 */
         v[0] = w - xj;
-        v[1] = xi - ek;
+        v[1] = xi - exk;
         v[2] = xj + w;
-        v[3] = xk + ei;
+        v[3] = exk + xi;
     }
-    uint64_t mx = 0u;
-    for (unsigned m = 0; m < 4u; m++) {
-        mx |= abs64(v[m]);
-    }
+    const uint64_t mx = abs64(v[0]) | abs64(v[1]) | abs64(v[2]) | abs64(v[3]);
     if (mx == 0u) {
         return CARDAN_ERR_DEGENERATE;
     }
     /* the largest magnitude to [2^30, 2^31): left shifts are exact, a right shift (at most 2
      * bits) truncates every magnitude alike (q and -q stay symmetric) */
     const unsigned bl = bitlen64(mx);
-    uint32_t a[4];
-    unsigned neg = 0u;
+    int32_t r[4];
     for (unsigned m = 0; m < 4u; m++) {
         const uint64_t u = abs64(v[m]);
-        a[m] = (uint32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
-        neg |= (v[m] < 0 && a[m] != 0u) ? 1u << m : 0u;
+        const int32_t a = (int32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
+        r[m] = v[m] < 0 ? -a : a;
     }
-    quat_angles(si, a, neg, out, alt);
+    quat_angles(si, r, out, alt);
     return CARDAN_OK;
 }
 
