@@ -30,6 +30,7 @@
 #include "target_check.h"
 
 #define N_QUAT  200  /* random Q14 and Q30 quaternions (x 12 sequences each) */
+#define N_QLOCK 96   /* quaternions at exact locks and midpoints (x 12 sequences each) */
 #define N_NOISY 100  /* perturbed matrices within the tolerance (Newton-Schulz path) */
 #define N_BAD   24   /* matrices beyond the tolerance (error path) */
 #define N_EPS   8    /* near-lock offsets per lock matrix */
@@ -197,6 +198,21 @@ static void extract_all_q(const char *tag, int idx, const int32_t t[9])
     }
 }
 
+/* The quaternion path (cardan_angles_from_quat_q14 / _q30) for every sequence. */
+static void quat_all_q(const char *tag, int idx, const int16_t *q14, const int32_t *q30)
+{
+    for (int s = 0; s < (int)CARDAN_SEQ_COUNT; s++) {
+        cardan_angles_q o;
+        cardan_angles_q a;
+        memset(&o, 0, sizeof o);
+        memset(&a, 0, sizeof a);
+        const cardan_status st = q14 != NULL
+                                     ? cardan_angles_from_quat_q14((cardan_seq)s, q14, &o, &a)
+                                     : cardan_angles_from_quat_q30((cardan_seq)s, q30, &o, &a);
+        dump_angles_q(tag, idx, s, st, &o, &a);
+    }
+}
+
 /* Small rotation about axis `axis` (Q30 quaternion (1, e), any scale) composed with m. */
 static cardan_status compose_small_q(const int32_t m[9], int axis, int32_t e, int32_t out[9])
 {
@@ -258,6 +274,7 @@ static void dump_fixed(void)
         if (st == CARDAN_OK) {
             extract_all_q("aq14", i, t);
         }
+        quat_all_q("qq14", i, q, NULL);
     }
     /* random Q30 quaternions */
     for (int i = 0; i < N_QUAT; i++) {
@@ -269,6 +286,7 @@ static void dump_fixed(void)
         if (st == CARDAN_OK) {
             extract_all_q("aq30", i, t);
         }
+        quat_all_q("qq30", i, NULL, q);
         const cardan_status s14 = cardan_quat_q14_from_q30(q, q14);
         q_begin("q14of30", i);
         q_i32((int32_t)s14);
@@ -344,6 +362,39 @@ static void dump_fixed(void)
         memset(&a, 0, sizeof a);
         const cardan_status st = cardan_joint_angles_quat_q14(seq, qp, qd, &o, &a);
         dump_angles_q("joint", i, (int)seq, st, &o, &a);
+    }
+    /* the quaternion path at exact locks and midpoints: two components of a random Q14 / Q30
+     * quaternion set to zero or to copies of the others, and small, extreme and zero ones */
+    for (int i = 0; i < N_QLOCK; i++) {
+        int16_t q[4];
+        int32_t r[4];
+        rand_q14(q);
+        rand_q30(r);
+        const int a = i % 4;
+        const int b = (a + 1 + (i / 4) % 3) % 4;
+        if (i % 3 == 0) {
+            q[a] = 0;
+            q[b] = 0;
+            r[a] = 0;
+            r[b] = 0;
+        } else {
+            q[a] = (i % 3 == 1) ? q[b] : (int16_t)-q[b];
+            r[a] = (i % 3 == 1) ? r[b] : -r[b];
+        }
+        if (i % 16 == 15) {
+            for (int k = 0; k < 4; k++) {
+                q[k] = (int16_t)((q[k] & 1) ? 1 : -32768);
+                r[k] = (r[k] & 1) ? 3 : INT32_MIN;
+            }
+        }
+        quat_all_q("qlock14", i, q, NULL);
+        quat_all_q("qlock30", i, NULL, r);
+    }
+    {
+        const int16_t z14[4] = {0, 0, 0, 0};
+        const int32_t z30[4] = {0, 0, 0, 0};
+        quat_all_q("qzero14", 0, z14, NULL);
+        quat_all_q("qzero30", 0, NULL, z30);
     }
     /* integer conversions */
     for (int i = 0; i < N_CONV; i++) {
