@@ -1045,7 +1045,7 @@ cardan_status cardan_joint_angles_quat_q14(cardan_seq seq, const int16_t q_p[4],
  * Left shift that brings m in [1, 2^31) to [2^30, 2^31) (the branches of
  * atan_octant's normalisation, or one CLZ).
  */
-static unsigned norm_shift31(uint32_t m)
+CARDAN_FIXED_QINLINE static unsigned norm_shift31(uint32_t m)
 {
 #if CARDAN_FIXED_CLZ
     return (unsigned)__builtin_clz(m) - 1u;
@@ -1218,35 +1218,67 @@ cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], ca
         return CARDAN_ERR_ARG;
     }
     const cardan_seq_info *si = &cardan_seq_table[seq];
-    const int64_t w = q[0];
-    const int64_t xi = q[1 + si->p[0]];
-    const int64_t xj = q[1 + si->p[1]];
-    const int64_t exk = si->parity < 0 ? -(int64_t)q[1 + si->p[2]] : q[1 + si->p[2]];
-    int64_t v[4];
-    if (si->euler) {
-        v[0] = w;
-        v[1] = xi;
-        v[2] = xj;
-        v[3] = exk;
-    } else {
-        /* q (1 + e_j), |v| <= 2^32 */
-        v[0] = w - xj;
-        v[1] = xi - exk;
-        v[2] = xj + w;
-        v[3] = exk + xi;
-    }
-    const uint64_t mx = abs64(v[0]) | abs64(v[1]) | abs64(v[2]) | abs64(v[3]);
-    if (mx == 0u) {
-        return CARDAN_ERR_DEGENERATE;
-    }
-    /* the largest magnitude to [2^30, 2^31): left shifts are exact, a right shift (at most 2
-     * bits) truncates every magnitude alike (q and -q stay symmetric) */
-    const unsigned bl = bitlen64(mx);
+    const int32_t w = q[0];
+    const int32_t xi = q[1 + si->p[0]];
+    const int32_t xj = q[1 + si->p[1]];
+    const int32_t xk = q[1 + si->p[2]];
     int32_t r[4];
-    for (unsigned m = 0; m < 4u; m++) {
-        const uint64_t u = abs64(v[m]);
-        const int32_t a = (int32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
-        r[m] = v[m] < 0 ? -a : a;
+    if ((abs32u(w) | abs32u(xi) | abs32u(xj) | abs32u(xk)) < 0x40000000u) {
+        /* every |component| below 2^30 (unit quaternions but for components of exactly +-1):
+         * the sums fit in int32_t, |v| < 2^31, and the largest magnitude goes to [2^30, 2^31)
+         * by an exact left shift as for Q14 */
+        const int32_t exk = si->parity < 0 ? -xk : xk;
+        if (si->euler) {
+            r[0] = w;
+            r[1] = xi;
+            r[2] = xj;
+            r[3] = exk;
+        } else {
+            r[0] = w - xj;
+            r[1] = xi - exk;
+            r[2] = xj + w;
+            r[3] = exk + xi;
+        }
+        const uint32_t mx = abs32u(r[0]) | abs32u(r[1]) | abs32u(r[2]) | abs32u(r[3]);
+        unsigned sh = 0u;
+        if (mx < 0x40000000u) {
+            if (mx >= 0x20000000u) {
+                sh = 1u;
+            } else if (mx >= 0x10000000u) {
+                sh = 2u;
+            } else if (mx == 0u) {
+                return CARDAN_ERR_DEGENERATE;
+            } else {
+                sh = norm_shift31(mx);
+            }
+        }
+        r[0] = bam_from_u32((uint32_t)r[0] << sh);
+        r[1] = bam_from_u32((uint32_t)r[1] << sh);
+        r[2] = bam_from_u32((uint32_t)r[2] << sh);
+        r[3] = bam_from_u32((uint32_t)r[3] << sh);
+    } else {
+        /* in 64 bits, |v| <= 2^32: the same left shift when |v| < 2^31, else a right shift by
+         * one or two bits, which truncates every magnitude alike (q and -q stay symmetric) */
+        const int64_t ek = si->parity < 0 ? -(int64_t)xk : xk;
+        int64_t v[4];
+        if (si->euler) {
+            v[0] = w;
+            v[1] = xi;
+            v[2] = xj;
+            v[3] = ek;
+        } else {
+            v[0] = (int64_t)w - xj;
+            v[1] = (int64_t)xi - ek;
+            v[2] = (int64_t)xj + w;
+            v[3] = ek + xi;
+        }
+        const uint64_t mx = abs64(v[0]) | abs64(v[1]) | abs64(v[2]) | abs64(v[3]);
+        const unsigned bl = bitlen64(mx); /* >= 31: some |component| is at least 2^30 */
+        for (unsigned m = 0; m < 4u; m++) {
+            const uint64_t u = abs64(v[m]);
+            const int32_t a = (int32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
+            r[m] = v[m] < 0 ? -a : a;
+        }
     }
     quat_angles(si, r, out, alt);
     return CARDAN_OK;
