@@ -62,14 +62,17 @@
  * quaternion (host_tests/test_fixed.c: 10^6 random Q14 and Q30 quaternions of
  * five scales each, near-lock families, exact locks and midpoints): theta and
  * the combination within 4e-8 rad everywhere (measured 1.7e-8 and 1.1e-8);
- * phi and psi within 2e-8 rad + 2e-9 rad / c (measured 6e-9 on Q14 inputs at
- * c >= 1e-2; 5.1e-8 on Q30 inputs, whose Cardanian sums above 2^31 lose up to
- * two low bits, 5e-10 rad / c).  Cost (make bench-target, QEMU instruction
- * counts on seeded Q14 quaternions, XYZ / ZYX / ZXZ): Cortex-M0 837 / 829 /
- * 810 (the matrix path: 1,044 / 1,048 / 1,048), Cortex-M4F 590 / 592 / 577
- * (699 / 696 / 691); on the M0, 588 of them are the three atan2 with their
- * reciprocals.  Results are bit-identical on host and targets (make
- * test-target).
+ * phi and psi within 2e-8 rad for Q14 inputs (scaled exactly; measured 6e-9)
+ * and within 2e-8 rad + 3e-9 rad / c for Q30 inputs, whose Cardanian sums
+ * above 2^31 lose up to two low bits (< 1 unit of the scaled components, at
+ * most 2.6e-9 rad / c; measured 5.1e-8 at c >= 1e-2, 4.9e-10 rad / c nearer
+ * the lock).  Cost (make bench-target, QEMU instruction counts on seeded Q14
+ * quaternions, XYZ / ZYX / ZXZ): Cortex-M0 837 / 829 / 810 (the matrix path:
+ * 1,044 / 1,048 / 1,048), Cortex-M4F 590 / 592 / 577 (699 / 696 / 691); on
+ * the M0, 588 of them are the three atan2 with their reciprocals.  The Q30
+ * entry on the same quaternions times 2^16: M0 862 / 856 / 840, M4F 602 /
+ * 603 / 593 (components of +-1.0 or beyond take a 64-bit path).  Results are
+ * bit-identical on host and targets (make test-target).
  */
 #ifndef CARDAN_CARDAN_FIXED_H
 #define CARDAN_CARDAN_FIXED_H

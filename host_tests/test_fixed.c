@@ -1003,11 +1003,12 @@ static void test_tracker_reset_errors(void)
 
 /*
  * The documented accuracy of cardan_angles_from_quat_q14/_q30 (cardan_fixed.h):
- * theta and the combination within QDOC_T, phi and psi within QDOC_A + QDOC_B / c.
+ * theta and the combination within QDOC_T, phi and psi within QDOC_A (Q14) or
+ * QDOC_A + QDOC_B / c (Q30).
  */
 #define QDOC_T 4e-8
 #define QDOC_A 2e-8
-#define QDOC_B 2e-9
+#define QDOC_B 3e-9
 /* Lock-distance band around the threshold in which the two paths may disagree on the flag. */
 #define LOCK_HAIR 2e-8
 
@@ -1056,6 +1057,7 @@ typedef struct {
     double theta;  /* theta, everywhere */
     double combo;  /* combination, everywhere */
     double far3;   /* phi and psi, c >= 1e-2 */
+    double pp_all; /* phi and psi, everywhere but at the lock */
     double scaled; /* phi/psi error * c, c < 1e-2, not locked */
     double alt;    /* other set, c >= 1e-2 */
     double
@@ -1070,7 +1072,7 @@ typedef struct {
  * (status st) and its other set b; m the matrix path's result on the same quaternion
  * (status mst).  Checks against the long-double reference of the quantised quaternion.
  */
-static void check_quat(int s, const ld g[4], cardan_status st, const cardan_angles_q *a,
+static void check_quat(int s, const ld g[4], int q30, cardan_status st, const cardan_angles_q *a,
                        const cardan_angles_q *b, cardan_status mst, const cardan_angles_q *m,
                        qerr_acc *e, const char *what)
 {
@@ -1084,6 +1086,8 @@ static void check_quat(int s, const ld g[4], cardan_status st, const cardan_angl
     ld r[3];
     ref_angles(seq_names[s], t, r);
     const ld c = lock_distance(s, r[1]);
+    /* the documented phi/psi bound */
+    const double pb = QDOC_A + (q30 ? QDOC_B / (double)c : 0.0);
     e->n++;
     CHECK(in_canonical_q(s, a), "%s %s: theta out of range %ld", what, seq_names[s],
           (long)a->theta);
@@ -1139,16 +1143,16 @@ static void check_quat(int s, const ld g[4], cardan_status st, const cardan_angl
     } else {
         const double dp = ref_angdiff(bam_ld(a->phi), r[0]);
         const double ds = ref_angdiff(bam_ld(a->psi), r[2]);
-        CHECK(fmax(dp, ds) <= QDOC_A + QDOC_B / (double)c,
-              "%s %s: phi/psi err %.3g at c %.3Lg above the documented bound", what, seq_names[s],
-              fmax(dp, ds), c);
+        e->pp_all = fmax(e->pp_all, fmax(dp, ds));
+        CHECK(fmax(dp, ds) <= pb, "%s %s: phi/psi err %.3g at c %.3Lg above the documented %.3g",
+              what, seq_names[s], fmax(dp, ds), c, pb);
         if (c >= 1e-2L) {
             e->far3 = fmax(e->far3, fmax(dp, ds));
             CHECK(fmax(dp, ds) <= BOUND, "%s %s: far err phi %.3g psi %.3g", what, seq_names[s], dp,
                   ds);
             const double mp = ref_angdiff(bam_ld(a->phi), bam_ld(m->phi));
             const double ms = ref_angdiff(bam_ld(a->psi), bam_ld(m->psi));
-            const double lim = QDOC_A + QDOC_B / (double)c + DOC_A + DOC_B / (double)c;
+            const double lim = pb + DOC_A + DOC_B / (double)c;
             e->vs_mat = fmax(e->vs_mat, fmax(mp, ms));
             CHECK(mp <= lim && ms <= lim, "%s %s: phi %.3g psi %.3g off the matrix path", what,
                   seq_names[s], mp, ms);
@@ -1169,8 +1173,8 @@ static void check_quat(int s, const ld g[4], cardan_status st, const cardan_angl
             ref_matrix(seq_names[s], bam_ld(b->phi), bam_ld(b->theta), bam_ld(b->psi), tb);
             const double da = (double)mat_diff(tb, t);
             e->alt = fmax(e->alt, da);
-            CHECK(da <= 2.0 * (QDOC_T + QDOC_A + QDOC_B / (double)c),
-                  "%s %s: other set off the rotation by %.3g", what, seq_names[s], da);
+            CHECK(da <= 2.0 * (QDOC_T + pb), "%s %s: other set off the rotation by %.3g", what,
+                  seq_names[s], da);
         }
     }
 }
@@ -1179,10 +1183,11 @@ static void qreport(const char *what, const qerr_acc *e)
 {
     test_figure(what,
                 "%ld quaternions (%ld locked): theta %.3g rad, combo %.3g rad, phi/psi (c >= "
-                "1e-2) %.3g rad, near-lock phi/psi err*c %.3g, other set %.3g, vs matrix path "
-                "%.3g rad, lock flags differing inside the +-%g band: %ld",
-                e->n, e->locked, e->theta, e->combo, e->far3, e->scaled, e->alt, e->vs_mat,
-                LOCK_HAIR, e->flag_differs);
+                "1e-2) %.3g rad, phi/psi (not locked) %.3g rad, near-lock phi/psi err*c %.3g, "
+                "other set %.3g, vs matrix path %.3g rad, lock flags differing inside the +-%g "
+                "band: %ld",
+                e->n, e->locked, e->theta, e->combo, e->far3, e->pp_all, e->scaled, e->alt,
+                e->vs_mat, LOCK_HAIR, e->flag_differs);
 }
 
 /* Extracts the Q14 quaternion q (and -q, which must give the same bits) in sequence s. */
@@ -1201,7 +1206,7 @@ static void run_q14(int s, const int16_t q[4], qerr_acc *e, const char *what)
         mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
     }
     const ld g[4] = {q[0], q[1], q[2], q[3]};
-    check_quat(s, g, st, &a, &b, mst, &m, e, what);
+    check_quat(s, g, 0, st, &a, &b, mst, &m, e, what);
     if (q[0] != INT16_MIN && q[1] != INT16_MIN && q[2] != INT16_MIN && q[3] != INT16_MIN) {
         const int16_t n[4] = {(int16_t)-q[0], (int16_t)-q[1], (int16_t)-q[2], (int16_t)-q[3]};
         cardan_angles_q an;
@@ -1229,7 +1234,7 @@ static void run_q30(int s, const int32_t q[4], qerr_acc *e, const char *what)
         mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
     }
     const ld g[4] = {q[0], q[1], q[2], q[3]};
-    check_quat(s, g, st, &a, &b, mst, &m, e, what);
+    check_quat(s, g, 1, st, &a, &b, mst, &m, e, what);
     if (q[0] != INT32_MIN && q[1] != INT32_MIN && q[2] != INT32_MIN && q[3] != INT32_MIN) {
         const int32_t n[4] = {-q[0], -q[1], -q[2], -q[3]};
         cardan_angles_q an;
