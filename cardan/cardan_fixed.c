@@ -996,9 +996,8 @@ static cardan_status joint_quat(cardan_seq seq, const int32_t p[4], const int32_
     quat_conj_mul(pr, dr, q64);
     int32_t q[4];
     quat_reduce64(q64, q);
-    int32_t t[9];
-    quat_matrix(q, t);
-    return cardan_angles_from_matrix_q30(seq, t, out, alt);
+    /* straight from the joint quaternion: no matrix, no rotation check */
+    return cardan_angles_from_quat_q30(seq, q, out, alt);
 }
 
 cardan_status cardan_joint_angles_quat_q30(cardan_seq seq, const int32_t q_p[4],

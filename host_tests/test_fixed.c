@@ -827,7 +827,9 @@ static void test_joints(void)
                 "Q30 matrices %.3g rad, Q30 quaternions %.3g rad (far), Q14 "
                 "theta %.3f of 2^-12",
                 w30, wq30, wq14);
-    /* P = identity: the joint angles are D's own */
+    /* P = identity: the joint angles are D's own (the joint path extracts
+     * from the scaled product quaternion: equal within both paths' bounds,
+     * 4e-8 rad each = 28 BAM32 units) */
     const int16_t one[4] = {CARDAN_Q14_ONE, 0, 0, 0};
     const int16_t d[4] = {9000, -7000, 5000, 8000};
     int32_t t[9];
@@ -835,9 +837,14 @@ static void test_joints(void)
     cardan_angles_q b;
     (void)cardan_matrix_from_quat_q14(d, t);
     CHECK(cardan_angles_from_matrix_q30(CARDAN_ZXY, t, &a, NULL) == CARDAN_OK &&
-              cardan_joint_angles_quat_q14(CARDAN_ZXY, one, d, &b, NULL) == CARDAN_OK &&
-              a.phi == b.phi && a.theta == b.theta && a.psi == b.psi,
-          "joint with identity proximal differs");
+              cardan_joint_angles_quat_q14(CARDAN_ZXY, one, d, &b, NULL) == CARDAN_OK,
+          "status");
+    const uint32_t dphi = (uint32_t)a.phi - (uint32_t)b.phi;
+    const uint32_t dth = (uint32_t)a.theta - (uint32_t)b.theta;
+    const uint32_t dpsi = (uint32_t)a.psi - (uint32_t)b.psi;
+    CHECK((dphi + 56u <= 112u) && (dth + 56u <= 112u) && (dpsi + 56u <= 112u),
+          "joint with identity proximal differs: %d %d %d BAM32", (int)(int32_t)dphi,
+          (int)(int32_t)dth, (int)(int32_t)dpsi);
 }
 
 /* ---- tracker ---- */
