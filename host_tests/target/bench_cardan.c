@@ -14,7 +14,10 @@
  * (no other set):
  *   float    cardan_angles_from_matrix_f      (on a CPU with an FPU only)
  *   fixed    cardan_angles_from_matrix_q30
- *   fixed_quat cardan_angles_from_quat_q14 on the quaternions the matrices come from
+ *   quat_f   cardan_angles_from_quat_f on the quaternions the matrices come from
+ *            (scaled by 2^-14; on a CPU with an FPU only)
+ *   fixed_quat cardan_angles_from_quat_q14 on those quaternions
+ *   fixed_quat30 cardan_angles_from_quat_q30 on them times 2^16 (the node's call)
  *   naive_f  the seed's formulas with newlib's asinf/acosf and 2 atan2f
  *   naive_d  the same in double with asin/acos and 2 atan2 (soft float on both CPUs)
  *   atan2f   newlib's atan2f alone
@@ -123,12 +126,42 @@ int main(void)
             sink_q = o.phi;
         }
     }
+#if defined(__ARM_FP) || !defined(__arm__)
+    for (int s = 0; s < 3; s++) {
+        for (int i = 0; i < BENCH_N; i++) {
+            float q[4];
+            for (int k = 0; k < 4; k++) {
+                q[k] = (float)tq14[i][k] * 0x1p-14f;
+            }
+            cardan_angles_f o;
+            label("quat_f", seqs[s]);
+            target_bench_begin();
+            (void)cardan_angles_from_quat_f(seqs[s], q, &o, NULL);
+            target_bench_end();
+            sink_f = o.phi;
+        }
+    }
+#endif
     for (int s = 0; s < 3; s++) {
         for (int i = 0; i < BENCH_N; i++) {
             cardan_angles_q o;
             label("fixed_quat", seqs[s]);
             target_bench_begin();
             (void)cardan_angles_from_quat_q14(seqs[s], tq14[i], &o, NULL);
+            target_bench_end();
+            sink_q = o.phi;
+        }
+    }
+    for (int s = 0; s < 3; s++) {
+        for (int i = 0; i < BENCH_N; i++) {
+            int32_t q[4];
+            for (int k = 0; k < 4; k++) {
+                q[k] = (int32_t)tq14[i][k] * 65536;
+            }
+            cardan_angles_q o;
+            label("fixed_quat30", seqs[s]);
+            target_bench_begin();
+            (void)cardan_angles_from_quat_q30(seqs[s], q, &o, NULL);
             target_bench_end();
             sink_q = o.phi;
         }
