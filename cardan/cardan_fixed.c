@@ -699,6 +699,26 @@ static int seq_ok(cardan_seq seq)
     return (unsigned)seq < (unsigned)CARDAN_SEQ_COUNT;
 }
 
+/* Stores the canonical set (BAM32 as uint32_t) and, when alt is not NULL, the other set. */
+static void put_angles_q(int euler, uint32_t phi, uint32_t theta, uint32_t psi, uint32_t combo,
+                         cardan_lock lock, cardan_angles_q *out, cardan_angles_q *alt)
+{
+    out->phi = bam_from_u32(phi);
+    out->theta = bam_from_u32(theta);
+    out->psi = bam_from_u32(psi);
+    out->combo = bam_from_u32(combo);
+    out->lock = lock;
+    out->alt = 0;
+    if (alt != NULL) {
+        alt->phi = bam_from_u32((uint32_t)(phi + 0x80000000u));
+        alt->psi = bam_from_u32((uint32_t)(psi + 0x80000000u));
+        alt->theta = bam_from_u32(euler ? (uint32_t)(0u - theta) : (uint32_t)(0x80000000u - theta));
+        alt->combo = out->combo;
+        alt->lock = lock;
+        alt->alt = 1;
+    }
+}
+
 /*
  * Angles of a prepared rotation m: the algorithm of cardan_impl.inc in
  * integers.  Base XYZ: theta = atan2(t31, |(t32, t33)|), combo from the
@@ -809,21 +829,7 @@ static void extract_q(const cardan_seq_info *si, const int32_t *m, cardan_angles
         const uint32_t d = (uint32_t)(combo - phi);
         psi = sigma > 0 ? d : (uint32_t)(0u - d);
     }
-    out->phi = bam_from_u32(phi);
-    out->theta = bam_from_u32(theta);
-    out->psi = bam_from_u32(psi);
-    out->combo = bam_from_u32(combo);
-    out->lock = lock;
-    out->alt = 0;
-    if (alt != NULL) {
-        alt->phi = bam_from_u32((uint32_t)(phi + 0x80000000u));
-        alt->psi = bam_from_u32((uint32_t)(psi + 0x80000000u));
-        alt->theta =
-            bam_from_u32(si->euler ? (uint32_t)(0u - theta) : (uint32_t)(0x80000000u - theta));
-        alt->combo = out->combo;
-        alt->lock = lock;
-        alt->alt = 1;
-    }
+    put_angles_q(si->euler, phi, theta, psi, combo, lock, out, alt);
 }
 
 cardan_status cardan_angles_from_matrix_q30(cardan_seq seq, const int32_t t[9],
@@ -1144,21 +1150,7 @@ CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const in
         psi = 0u;
         phi = combo;
     }
-    out->phi = bam_from_u32(phi);
-    out->theta = bam_from_u32(theta);
-    out->psi = bam_from_u32(psi);
-    out->combo = bam_from_u32(combo);
-    out->lock = lock;
-    out->alt = 0;
-    if (alt != NULL) {
-        alt->phi = bam_from_u32((uint32_t)(phi + 0x80000000u));
-        alt->psi = bam_from_u32((uint32_t)(psi + 0x80000000u));
-        alt->theta =
-            bam_from_u32(si->euler ? (uint32_t)(0u - theta) : (uint32_t)(0x80000000u - theta));
-        alt->combo = out->combo;
-        alt->lock = lock;
-        alt->alt = 1;
-    }
+    put_angles_q(si->euler, phi, theta, psi, combo, lock, out, alt);
 }
 
 cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], cardan_angles_q *out,
