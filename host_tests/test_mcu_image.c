@@ -238,7 +238,7 @@ static void test_images_link_the_node_loop(void)
                   fenc, fkern, names);
         }
         test_figure(parts[p],
-                    "node loop linked; float QUAT encoder %d, float tracker %d, %d "
+                    "node loop linked; float QUAT encoder %d, float extraction %d, %d "
                     "soft-float libgcc members",
                     fenc, fkern, fl);
     }
