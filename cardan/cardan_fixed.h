@@ -221,8 +221,9 @@ cardan_status cardan_joint_angles_q30(cardan_seq seq, const int32_t t_pg[9], con
 
 /**
  * Joint angles from the two segments' Q14 quaternions in the global frame
- * (q_dp = conj(q_p) * q_d, exact in integers).  Errors: CARDAN_ERR_ARG,
- * CARDAN_ERR_DEGENERATE (a zero quaternion).
+ * (q_dp = conj(q_p) * q_d, exact in integers, reduced to 30 bits, then
+ * cardan_angles_from_quat_q30).  Errors: CARDAN_ERR_ARG, CARDAN_ERR_DEGENERATE
+ * (a zero quaternion).
  */
 cardan_status cardan_joint_angles_quat_q14(cardan_seq seq, const int16_t q_p[4],
                                            const int16_t q_d[4], cardan_angles_q *out,
