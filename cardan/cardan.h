@@ -199,6 +199,7 @@ cardan_status cardan_matrix_from_quat_f(const float q[4], float t[9]);
  * matrix, to within rounding (the lock is decided on the same |cos theta| or
  * |sin theta|, computed from q).  Errors: CARDAN_ERR_ARG, CARDAN_ERR_NONFINITE,
  * CARDAN_ERR_DEGENERATE (zero q); on error *out and *alt are left untouched.
+ * Dispatches to AVX2 on x86-64 as cardan_angles_from_matrix does (same bits).
  */
 cardan_status cardan_angles_from_quat(cardan_seq seq, const double q[4], cardan_angles *out,
                                       cardan_angles *alt);

@@ -1007,7 +1007,13 @@ static HOT_INLINE cardan_status angles_from_quat(const cardan_seq_info *si, cons
     return CARDAN_OK;
 }
 
-cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
+#if defined(CARDAN_AVX2_DISPATCH)
+/* This object's quaternion extraction under its own name; the public one dispatches. */
+#define QUAT_ENTRY cardan_angles_from_quat_sse2
+#else
+#define QUAT_ENTRY FN(cardan_angles_from_quat)
+#endif
+cardan_status QUAT_ENTRY(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
 {
     if (!seq_ok(seq) || q == NULL || out == NULL) {
         return CARDAN_ERR_ARG;
@@ -1039,6 +1045,17 @@ cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *
     return angles_from_quat(&cardan_seq_table[seq], q, out, alt);
 #endif
 }
+#undef QUAT_ENTRY
+
+#if defined(CARDAN_AVX2_DISPATCH)
+cardan_status FN(cardan_angles_from_quat)(cardan_seq seq, const R q[4], ANGLES *out, ANGLES *alt)
+{
+    if (__builtin_cpu_supports("avx2")) {
+        return cardan_angles_from_quat_avx2(seq, q, out, alt);
+    }
+    return cardan_angles_from_quat_sse2(seq, q, out, alt);
+}
+#endif
 
 cardan_status FN(cardan_quat_from_matrix)(const R t[9], R q[4])
 {

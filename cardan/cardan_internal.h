@@ -59,6 +59,11 @@ cardan_status cardan_angles_from_matrix_sse2(cardan_seq seq, const double t[9], 
                                              cardan_angles *alt);
 cardan_status cardan_angles_from_matrix_avx2(cardan_seq seq, const double t[9], cardan_angles *out,
                                              cardan_angles *alt);
+/* The same pair for cardan_angles_from_quat. */
+cardan_status cardan_angles_from_quat_sse2(cardan_seq seq, const double q[4], cardan_angles *out,
+                                           cardan_angles *alt);
+cardan_status cardan_angles_from_quat_avx2(cardan_seq seq, const double q[4], cardan_angles *out,
+                                           cardan_angles *alt);
 
 /** Entry of the base matrix: element (m, n) of T relabelled for info. */
 #define CARDAN_M(info, t, m, n) ((t)[(info)->idx[3 * (m) + (n)]])

@@ -1558,10 +1558,51 @@ static void test_avx2_same_bits(void)
             }
         }
     }
+    /* the quaternion extraction: random, near-lock, extreme-scale and random-bit quaternions */
+    for (long k = 0; k < 200000; k++) {
+        const int s = (int)(k % 12);
+        double q[4];
+        const long family = k % 4;
+        if (family == 3) {
+            for (int i = 0; i < 4; i++) {
+                q[i] = random_bits_double();
+            }
+        } else {
+            ld a[3];
+            random_angles(seq_names[s][0] == seq_names[s][2],
+                          family == 1 ? powl(10.0L, -(ld)(1 + rng_next() % 15)) : 0, a);
+            ld ql[4];
+            ld_seq_quat(seq_names[s], a, ql);
+            const ld scale = family == 2 ? ldexpl(1.0L, (int)(rng_next() % 1200) - 600) : 1.0L;
+            for (int i = 0; i < 4; i++) {
+                q[i] = (double)(ql[i] * scale);
+            }
+        }
+        cardan_angles a1;
+        cardan_angles b1;
+        cardan_angles a2;
+        cardan_angles b2;
+        memset(&a1, 0, sizeof a1);
+        memset(&b1, 0, sizeof b1);
+        memset(&a2, 0, sizeof a2);
+        memset(&b2, 0, sizeof b2);
+        const cardan_status st1 = cardan_angles_from_quat_sse2(seq_of(s), q, &a1, &b1);
+        const cardan_status st2 = cardan_angles_from_quat_avx2(seq_of(s), q, &a2, &b2);
+        n++;
+        if (st1 != st2 ||
+            (st1 == CARDAN_OK && (!same_angles(&a1, &a2) || !same_angles(&b1, &b2)))) {
+            if (differ++ < 5) {
+                CHECK(0, "%s quaternion %ld: status %d / %d, phi %.17g / %.17g", seq_names[s], k,
+                      st1, st2, a1.phi, a2.phi);
+            }
+        }
+    }
     CHECK(differ == 0, "%ld of %ld extractions differ", differ, n);
     test_figure("avx2 vs sse2",
-                "%ld extractions (rotations, near the lock, noisy, random bits), %ld differ", n,
-                differ);
+                "%ld extractions (matrices: rotations, near the lock, noisy, random bits; "
+                "quaternions: random, near the lock, scales 2^-600..2^600, random bits), %ld "
+                "differ",
+                n, differ);
 }
 #endif
 
