@@ -1508,6 +1508,32 @@ static int same_angles(const cardan_angles *a, const cardan_angles *b)
            a->alt == b->alt;
 }
 
+typedef cardan_status (*extract_fn)(cardan_seq, const double *, cardan_angles *, cardan_angles *);
+
+/* 1 when the SSE2 and AVX2 objects give the same status and bits for input v
+ * of sequence s; a mismatch is reported while fewer than 5 were seen. */
+static int same_objects(extract_fn sse2, extract_fn avx2, int s, const double *v, const char *what,
+                        long k, long seen)
+{
+    cardan_angles a1;
+    cardan_angles b1;
+    cardan_angles a2;
+    cardan_angles b2;
+    memset(&a1, 0, sizeof a1);
+    memset(&b1, 0, sizeof b1);
+    memset(&a2, 0, sizeof a2);
+    memset(&b2, 0, sizeof b2);
+    const cardan_status st1 = sse2(seq_of(s), v, &a1, &b1);
+    const cardan_status st2 = avx2(seq_of(s), v, &a2, &b2);
+    const int same =
+        st1 == st2 && (st1 != CARDAN_OK || (same_angles(&a1, &a2) && same_angles(&b1, &b2)));
+    if (!same && seen < 5) {
+        CHECK(0, "%s %s %ld: status %d / %d, phi %.17g / %.17g", seq_names[s], what, k, st1, st2,
+              a1.phi, a2.phi);
+    }
+    return same;
+}
+
 static void test_avx2_same_bits(void)
 {
     if (!__builtin_cpu_supports("avx2")) {
@@ -1539,24 +1565,9 @@ static void test_avx2_same_bits(void)
                     (double)rng_uniform(-1, 1) * pow(10.0, -(double)(3 + rng_next() % 12));
             }
         }
-        cardan_angles a1;
-        cardan_angles b1;
-        cardan_angles a2;
-        cardan_angles b2;
-        memset(&a1, 0, sizeof a1);
-        memset(&b1, 0, sizeof b1);
-        memset(&a2, 0, sizeof a2);
-        memset(&b2, 0, sizeof b2);
-        const cardan_status st1 = cardan_angles_from_matrix_sse2(seq_of(s), t, &a1, &b1);
-        const cardan_status st2 = cardan_angles_from_matrix_avx2(seq_of(s), t, &a2, &b2);
         n++;
-        if (st1 != st2 ||
-            (st1 == CARDAN_OK && (!same_angles(&a1, &a2) || !same_angles(&b1, &b2)))) {
-            if (differ++ < 5) {
-                CHECK(0, "%s matrix %ld: status %d / %d, phi %.17g / %.17g", seq_names[s], k, st1,
-                      st2, a1.phi, a2.phi);
-            }
-        }
+        differ += !same_objects(cardan_angles_from_matrix_sse2, cardan_angles_from_matrix_avx2, s,
+                                t, "matrix", k, differ);
     }
     /* the quaternion extraction: random, near-lock, extreme-scale and random-bit quaternions */
     for (long k = 0; k < 200000; k++) {
@@ -1578,24 +1589,9 @@ static void test_avx2_same_bits(void)
                 q[i] = (double)(ql[i] * scale);
             }
         }
-        cardan_angles a1;
-        cardan_angles b1;
-        cardan_angles a2;
-        cardan_angles b2;
-        memset(&a1, 0, sizeof a1);
-        memset(&b1, 0, sizeof b1);
-        memset(&a2, 0, sizeof a2);
-        memset(&b2, 0, sizeof b2);
-        const cardan_status st1 = cardan_angles_from_quat_sse2(seq_of(s), q, &a1, &b1);
-        const cardan_status st2 = cardan_angles_from_quat_avx2(seq_of(s), q, &a2, &b2);
         n++;
-        if (st1 != st2 ||
-            (st1 == CARDAN_OK && (!same_angles(&a1, &a2) || !same_angles(&b1, &b2)))) {
-            if (differ++ < 5) {
-                CHECK(0, "%s quaternion %ld: status %d / %d, phi %.17g / %.17g", seq_names[s], k,
-                      st1, st2, a1.phi, a2.phi);
-            }
-        }
+        differ += !same_objects(cardan_angles_from_quat_sse2, cardan_angles_from_quat_avx2, s, q,
+                                "quaternion", k, differ);
     }
     CHECK(differ == 0, "%ld of %ld extractions differ", differ, n);
     test_figure("avx2 vs sse2",
