@@ -273,11 +273,30 @@ static HOT_INLINE vecr atan2_v(vecr y, vecr x)
 #else
 /*
  * atan2(y, x) on one lane (targets without SIMD, e.g. Cortex-M4F, whose
- * instructions are counted, not its latency): the same reduction, the same
- * polynomial by Horner and the same head + tail sum, with selects (IT blocks)
- * instead of masks and the signs applied once at the end.  In (-pi, pi],
+ * instructions are counted, not its latency): the same reduction and the
+ * same polynomial by Horner; the quadrant head Q + S b pi/4 (hi and lo) and
+ * the sign S of the atan term read from a table indexed by the three
+ * decisions, so the result is one head + tail sum and few selects.  den +
+ * TINY stands for max(den, TINY): equal for every den above 2^-100 (float;
+ * 2^-1000 double), and den = 0 only with num = 0 (u = 0).  In (-pi, pi],
  * never -0; atan2(0, 0) = 0.
  */
+/* Q and S b (in units of pi) for idx = big | swap << 1 | (x < 0) << 2 */
+#define QUAD_Q(i)  ((i)&2 ? 0.5 : ((i)&4 ? 1.0 : 0.0))
+#define QUAD_S(i)  (((i)&2) != 0 ? ((i)&4 ? 1.0 : -1.0) : ((i)&4 ? -1.0 : 1.0))
+#define QUAD_SB(i) (QUAD_S(i) * ((i)&1 ? 0.25 : 0.0))
+/* hi = Q pi + S b pi rounded; lo = the rest, (Q pi_hi - hi) and then + S b pi_hi both exact
+ * (Sterbenz), plus the pi_lo terms */
+#define QUAD_HI(i) ((R)(QUAD_Q(i) * PI_D_HI + QUAD_SB(i) * PI_D_HI))
+#define QUAD_LO(i)                                                                                 \
+    ((R)(((QUAD_Q(i) * PI_D_HI - (double)QUAD_HI(i)) + QUAD_SB(i) * PI_D_HI) +                     \
+         (QUAD_Q(i) + QUAD_SB(i)) * PI_D_LO))
+#define QUAD_ROW(X) X(0), X(1), X(2), X(3), X(4), X(5), X(6), X(7)
+static const R quad_hi[8] = {QUAD_ROW(QUAD_HI)};
+static const R quad_lo[8] = {QUAD_ROW(QUAD_LO)};
+#define QUAD_SR(i)  ((R)QUAD_S(i))
+static const R quad_sign[8] = {QUAD_ROW(QUAD_SR)};
+
 static HOT_INLINE R atan2_v(R y, R x)
 {
     const R ax = ABS(x);
@@ -286,22 +305,14 @@ static HOT_INLINE R atan2_v(R y, R x)
     const R num = swap ? ax : ay;
     const R den = swap ? ay : ax;
     const int big = num > (R)0.41421356237309504880 * den;
-    const R n2 = big ? num - den : num;
-    R d2 = big ? num + den : den;
-    d2 = d2 > TINY ? d2 : TINY; /* den = 0 only with num = 0: u = 0 */
-    const R u = n2 / d2;
+    const R u = (big ? num - den : num) / ((big ? num + den : den) + TINY);
     const R v = u * u;
     R p = kernel_consts[KC_POLY];
     for (int i = 1; i < ATAN_POLY_LEN; i++) {
         p = p * v + kernel_consts[KC_POLY + i];
     }
-    /* a = b pi/4 + atan(u); r = Q + S a as head + tail, r >= 0 */
-    const int flip = swap != (x < K(0.0));
-    const R q_hi = swap ? PI2_HI : (x < K(0.0) ? PI_HI : K(0.0));
-    const R q_lo = swap ? PI2_LO : (x < K(0.0) ? PI_LO : K(0.0));
-    const R a_hi = big ? PI4_HI : K(0.0);
-    const R a_lo = (big ? PI4_LO : K(0.0)) + (u + (u * v) * p);
-    const R r = (q_hi + (flip ? -a_hi : a_hi)) + (q_lo + (flip ? -a_lo : a_lo));
+    const unsigned idx = (unsigned)big | ((unsigned)swap << 1) | ((unsigned)(x < K(0.0)) << 2);
+    const R r = quad_hi[idx] + (quad_lo[idx] + quad_sign[idx] * (u + (u * v) * p));
     /* negated for y < 0 unless it rounded to PI_HI: (-pi, pi], never -0 */
     return (y < K(0.0) && r < PI_HI) ? -r : r;
 }
