@@ -291,11 +291,14 @@ static HOT_INLINE vecr atan2_v(vecr y, vecr x)
 #define QUAD_LO(i)                                                                                 \
     ((R)(((QUAD_Q(i) * PI_D_HI - (double)QUAD_HI(i)) + QUAD_SB(i) * PI_D_HI) +                     \
          (QUAD_Q(i) + QUAD_SB(i)) * PI_D_LO))
-#define QUAD_ROW(X) X(0), X(1), X(2), X(3), X(4), X(5), X(6), X(7)
-static const R quad_hi[8] = {QUAD_ROW(QUAD_HI)};
-static const R quad_lo[8] = {QUAD_ROW(QUAD_LO)};
-#define QUAD_SR(i)  ((R)QUAD_S(i))
-static const R quad_sign[8] = {QUAD_ROW(QUAD_SR)};
+#define QUAD_SR(i) ((R)QUAD_S(i))
+#define QUAD_ROW(i)                                                                                \
+    {                                                                                              \
+        QUAD_HI(i), QUAD_LO(i), QUAD_SR(i)                                                         \
+    }
+/* one row per idx: one address for the three reads */
+static const R quad_tab[8][3] = {QUAD_ROW(0), QUAD_ROW(1), QUAD_ROW(2), QUAD_ROW(3),
+                                 QUAD_ROW(4), QUAD_ROW(5), QUAD_ROW(6), QUAD_ROW(7)};
 
 static HOT_INLINE R atan2_v(R y, R x)
 {
@@ -312,7 +315,8 @@ static HOT_INLINE R atan2_v(R y, R x)
         p = p * v + kernel_consts[KC_POLY + i];
     }
     const unsigned idx = (unsigned)big | ((unsigned)swap << 1) | ((unsigned)(x < K(0.0)) << 2);
-    const R r = quad_hi[idx] + (quad_lo[idx] + quad_sign[idx] * (u + (u * v) * p));
+    const R *const h = quad_tab[idx];
+    const R r = h[0] + (h[1] + h[2] * (u + (u * v) * p));
     /* negated for y < 0 unless it rounded to PI_HI: (-pi, pi], never -0 */
     return (y < K(0.0) && r < PI_HI) ? -r : r;
 }
