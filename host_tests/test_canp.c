@@ -1491,16 +1491,54 @@ static double angle_phys(int32_t v, uint8_t invalid)
     return invalid ? -327.68 : (double)ref_wrap(v) * 0.01;
 }
 
+/* The DBC signals expected of a QUAT frame encoded from q (any scale): the components
+ * named by the DBC compared with the normalised input; returns their number. */
+static int quat_expect(const canp_frame *f, const double q[4], uint8_t alive, uint8_t invalid,
+                       expect_sig *w)
+{
+    static const char *const comp_name[4][4] = {{NULL, "X_Wmax", "Y_Wmax", "Z_Wmax"},
+                                                {"W_Xmax", NULL, "Y_Xmax", "Z_Xmax"},
+                                                {"W_Ymax", "X_Ymax", NULL, "Z_Ymax"},
+                                                {"W_Zmax", "X_Zmax", "Y_Zmax", NULL}};
+    int big = 0;
+    for (int k = 1; k < 4; k++) {
+        if (fabs(q[k]) > fabs(q[big])) {
+            big = k;
+        }
+    }
+    const double sign = q[big] < 0 ? -1.0 : 1.0;
+    double qn = 0;
+    for (int k = 0; k < 4; k++) {
+        qn += q[k] * q[k];
+    }
+    qn = sqrt(qn);
+    int n = 0;
+    w[n++] = (expect_sig)E("CRC", ref_p01_crc((uint16_t)f->id, f->data));
+    w[n++] = (expect_sig)E("Alive", alive);
+    w[n++] = (expect_sig)E("Invalid", invalid);
+    if (invalid) {
+        w[n++] = (expect_sig)E("Largest", 0);
+        for (int k = 1; k < 4; k++) {
+            w[n++] = (expect_sig)E(comp_name[0][k], -1.0);
+        }
+    } else {
+        w[n++] = (expect_sig)E("Largest", big);
+        for (int k = 0; k < 4; k++) {
+            if (k != big) {
+                /* rounding to 2^-15 plus float normalisation */
+                w[n++] = (expect_sig){comp_name[big][k], sign * q[k] / qn, 0x1p-16 + 1e-6};
+            }
+        }
+    }
+    return n;
+}
+
 static void test_dbc_decodes_every_encoded_frame(void)
 {
     dbc_db db;
     if (load_dbc(&db) != 0) {
         return;
     }
-    static const char *const comp_name[4][4] = {{NULL, "X_Wmax", "Y_Wmax", "Z_Wmax"},
-                                                {"W_Xmax", NULL, "Y_Xmax", "Z_Xmax"},
-                                                {"W_Ymax", "X_Ymax", NULL, "Z_Ymax"},
-                                                {"W_Zmax", "X_Zmax", "Y_Zmax", NULL}};
     int frames = 0;
     for (int iter = 0; iter < 3000; iter++) {
         uint8_t node = (uint8_t)(1 + iter % DBC_NODES);
@@ -1537,38 +1575,20 @@ static void test_dbc_decodes_every_encoded_frame(void)
         q.alive = (uint8_t)rng_below(15);
         q.invalid = (uint8_t)(iter % 11 == 0);
         canp_encode_quat(&q, node, &f);
-        int big = 0;
-        for (int k = 1; k < 4; k++) {
-            if (fabsf(q.q[k]) > fabsf(q.q[big])) {
-                big = k;
-            }
-        }
-        double sign = q.q[big] < 0 ? -1.0 : 1.0;
-        double qn = 0;
-        for (int k = 0; k < 4; k++) {
-            qn += (double)q.q[k] * (double)q.q[k];
-        }
-        qn = sqrt(qn);
-        n = 0;
-        w[n++] = (expect_sig)E("CRC", ref_p01_crc((uint16_t)f.id, f.data));
-        w[n++] = (expect_sig)E("Alive", q.alive);
-        w[n++] = (expect_sig)E("Invalid", q.invalid);
-        if (q.invalid) {
-            w[n++] = (expect_sig)E("Largest", 0);
-            for (int k = 1; k < 4; k++) {
-                w[n++] = (expect_sig)E(comp_name[0][k], -1.0);
-            }
-        } else {
-            w[n++] = (expect_sig)E("Largest", big);
-            for (int k = 0; k < 4; k++) {
-                if (k != big) {
-                    /* rounding to 2^-15 plus float normalisation */
-                    w[n++] =
-                        (expect_sig){comp_name[big][k], sign * (double)q.q[k] / qn, 0x1p-16 + 1e-6};
-                }
-            }
-        }
+        const double qf[4] = {q.q[0], q.q[1], q.q[2], q.q[3]};
+        n = quat_expect(&f, qf, q.alive, q.invalid, w);
         check_dbc_decode(&db, &f, w, n, "QUAT");
+        frames++;
+        /* the integer encoder (the fixed-point path, the fixed-only node): the same
+         * quaternion in Q30 */
+        int32_t qi[4];
+        for (int k = 0; k < 4; k++) {
+            qi[k] = (int32_t)lrint(g[k] / sqrt(nn) * 0x1p30);
+        }
+        canp_encode_quat_i32(qi, q.invalid, q.alive, node, &f);
+        const double qid[4] = {qi[0], qi[1], qi[2], qi[3]};
+        n = quat_expect(&f, qid, q.alive, q.invalid, w);
+        check_dbc_decode(&db, &f, w, n, "QUAT (integer encoder)");
         frames++;
         /* STATUS, every page */
         for (uint8_t page = 0; page < 3; page++) {
