@@ -1197,36 +1197,20 @@ static void qreport(const char *what, const qerr_acc *e)
                 e->vs_mat, LOCK_HAIR, e->flag_differs);
 }
 
-/* Extracts the Q14 quaternion q (and -q, which must give the same bits) in sequence s. */
-static void run_q14(int s, const int16_t q[4], qerr_acc *e, const char *what)
+/* cardan_angles_from_quat_q30 of q, or _q14 of q (then every |q[i]| <= 2^15). */
+static cardan_status quat_extract(int q30, int s, const int32_t q[4], cardan_angles_q *a,
+                                  cardan_angles_q *b)
 {
-    cardan_angles_q a;
-    cardan_angles_q b;
-    cardan_angles_q m;
-    memset(&a, 0, sizeof a);
-    memset(&b, 0, sizeof b);
-    memset(&m, 0, sizeof m);
-    const cardan_status st = cardan_angles_from_quat_q14(seq_of(s), q, &a, &b);
-    int32_t t[9];
-    cardan_status mst = cardan_matrix_from_quat_q14(q, t);
-    if (mst == CARDAN_OK) {
-        mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
+    if (q30) {
+        return cardan_angles_from_quat_q30(seq_of(s), q, a, b);
     }
-    const ld g[4] = {q[0], q[1], q[2], q[3]};
-    check_quat(s, g, 0, st, &a, &b, mst, &m, e, what);
-    if (q[0] != INT16_MIN && q[1] != INT16_MIN && q[2] != INT16_MIN && q[3] != INT16_MIN) {
-        const int16_t n[4] = {(int16_t)-q[0], (int16_t)-q[1], (int16_t)-q[2], (int16_t)-q[3]};
-        cardan_angles_q an;
-        cardan_angles_q bn;
-        memset(&an, 0, sizeof an);
-        memset(&bn, 0, sizeof bn);
-        CHECK(cardan_angles_from_quat_q14(seq_of(s), n, &an, &bn) == st &&
-                  memcmp(&an, &a, sizeof a) == 0 && memcmp(&bn, &b, sizeof b) == 0,
-              "%s %s: -q differs from q", what, seq_names[s]);
-    }
+    const int16_t h[4] = {(int16_t)q[0], (int16_t)q[1], (int16_t)q[2], (int16_t)q[3]};
+    return cardan_angles_from_quat_q14(seq_of(s), h, a, b);
 }
 
-static void run_q30(int s, const int32_t q[4], qerr_acc *e, const char *what)
+/* Extracts the Q30 (q30 = 1) or Q14 quaternion q (and -q, which must give the same bits) in
+ * sequence s, and the matrix path on the same quaternion. */
+static void run_quat(int q30, int s, const int32_t q[4], qerr_acc *e, const char *what)
 {
     cardan_angles_q a;
     cardan_angles_q b;
@@ -1234,24 +1218,42 @@ static void run_q30(int s, const int32_t q[4], qerr_acc *e, const char *what)
     memset(&a, 0, sizeof a);
     memset(&b, 0, sizeof b);
     memset(&m, 0, sizeof m);
-    const cardan_status st = cardan_angles_from_quat_q30(seq_of(s), q, &a, &b);
+    const cardan_status st = quat_extract(q30, s, q, &a, &b);
     int32_t t[9];
-    cardan_status mst = cardan_matrix_from_quat_q30(q, t);
+    cardan_status mst;
+    if (q30) {
+        mst = cardan_matrix_from_quat_q30(q, t);
+    } else {
+        const int16_t h[4] = {(int16_t)q[0], (int16_t)q[1], (int16_t)q[2], (int16_t)q[3]};
+        mst = cardan_matrix_from_quat_q14(h, t);
+    }
     if (mst == CARDAN_OK) {
         mst = cardan_angles_from_matrix_q30(seq_of(s), t, &m, NULL);
     }
     const ld g[4] = {q[0], q[1], q[2], q[3]};
-    check_quat(s, g, 1, st, &a, &b, mst, &m, e, what);
-    if (q[0] != INT32_MIN && q[1] != INT32_MIN && q[2] != INT32_MIN && q[3] != INT32_MIN) {
+    check_quat(s, g, q30, st, &a, &b, mst, &m, e, what);
+    const int32_t lowest = q30 ? INT32_MIN : INT16_MIN; /* -lowest is not representable */
+    if (q[0] != lowest && q[1] != lowest && q[2] != lowest && q[3] != lowest) {
         const int32_t n[4] = {-q[0], -q[1], -q[2], -q[3]};
         cardan_angles_q an;
         cardan_angles_q bn;
         memset(&an, 0, sizeof an);
         memset(&bn, 0, sizeof bn);
-        CHECK(cardan_angles_from_quat_q30(seq_of(s), n, &an, &bn) == st &&
-                  memcmp(&an, &a, sizeof a) == 0 && memcmp(&bn, &b, sizeof b) == 0,
+        CHECK(quat_extract(q30, s, n, &an, &bn) == st && memcmp(&an, &a, sizeof a) == 0 &&
+                  memcmp(&bn, &b, sizeof b) == 0,
               "%s %s: -q differs from q", what, seq_names[s]);
     }
+}
+
+static void run_q14(int s, const int16_t q[4], qerr_acc *e, const char *what)
+{
+    const int32_t w[4] = {q[0], q[1], q[2], q[3]};
+    run_quat(0, s, w, e, what);
+}
+
+static void run_q30(int s, const int32_t q[4], qerr_acc *e, const char *what)
+{
+    run_quat(1, s, q, e, what);
 }
 
 /* The unit quaternion q scaled by sc and rounded to Q14 / Q30 (0 when all round to zero). */
