@@ -134,6 +134,22 @@ static hal_status rcc_wait(const mcu_rcc_blocks *b, volatile uint32_t *reg, uint
     return HAL_ERR_TIMEOUT;
 }
 
+/* PLL off and unlocked, configured with cfg (written while off, RM0440 / RM0444 "PLL"), on
+ * and locked: the same sequence on both parts, with their CR and PLLCFGR registers. */
+static hal_status pll_start(const mcu_rcc_blocks *b, volatile uint32_t *cr,
+                            volatile uint32_t *pllcfgr, uint32_t cfg)
+{
+    hal_status st;
+    *cr &= ~RCC_CR_PLLON;
+    st = rcc_wait(b, cr, RCC_CR_PLLRDY, 0u);
+    if (st != HAL_OK) {
+        return st;
+    }
+    *pllcfgr = cfg;
+    *cr |= RCC_CR_PLLON;
+    return rcc_wait(b, cr, RCC_CR_PLLRDY, RCC_CR_PLLRDY);
+}
+
 static hal_status flash_latency(const mcu_rcc_blocks *b, uint32_t ws, uint32_t extra)
 {
     volatile uint32_t *acr = &b->flash[FLASH_ACR];
@@ -168,16 +184,10 @@ hal_status mcu_rcc_setup_g4(const mcu_rcc_blocks *b, mcu_clock_freqs *f)
     }
     /* PLL: HSI16 / M 4 = 4 MHz (2.66..16 MHz input), * N 85 = 340 MHz VCO (96..344 MHz),
      * R / 2 = 170 MHz, Q / 2 = 170 MHz. */
-    rcc[RCC_G4_CR] &= ~RCC_CR_PLLON;
-    st = rcc_wait(b, &rcc[RCC_G4_CR], RCC_CR_PLLRDY, 0u);
-    if (st != HAL_OK) {
-        return st;
-    }
-    rcc[RCC_G4_PLLCFGR] = RCC_G4_PLLCFGR_SRC_HSI | (3u << RCC_G4_PLLCFGR_M_POS) |
-                          (85u << RCC_G4_PLLCFGR_N_POS) | (0u << RCC_G4_PLLCFGR_Q_POS) |
-                          RCC_G4_PLLCFGR_QEN | (0u << RCC_G4_PLLCFGR_R_POS) | RCC_G4_PLLCFGR_REN;
-    rcc[RCC_G4_CR] |= RCC_CR_PLLON;
-    st = rcc_wait(b, &rcc[RCC_G4_CR], RCC_CR_PLLRDY, RCC_CR_PLLRDY);
+    st = pll_start(b, &rcc[RCC_G4_CR], &rcc[RCC_G4_PLLCFGR],
+                   RCC_G4_PLLCFGR_SRC_HSI | (3u << RCC_G4_PLLCFGR_M_POS) |
+                       (85u << RCC_G4_PLLCFGR_N_POS) | (0u << RCC_G4_PLLCFGR_Q_POS) |
+                       RCC_G4_PLLCFGR_QEN | (0u << RCC_G4_PLLCFGR_R_POS) | RCC_G4_PLLCFGR_REN);
     if (st != HAL_OK) {
         return st;
     }
@@ -228,16 +238,10 @@ hal_status mcu_rcc_setup_g0(const mcu_rcc_blocks *b, mcu_clock_freqs *f)
         return st;
     }
     /* PLL: HSI16 / M 1 = 16 MHz (2.66..16 MHz), * N 8 = 128 MHz VCO (64..344 MHz), R / 2. */
-    rcc[RCC_G0_CR] &= ~RCC_CR_PLLON;
-    st = rcc_wait(b, &rcc[RCC_G0_CR], RCC_CR_PLLRDY, 0u);
-    if (st != HAL_OK) {
-        return st;
-    }
-    rcc[RCC_G0_PLLCFGR] = RCC_G0_PLLCFGR_SRC_HSI | (0u << RCC_G0_PLLCFGR_M_POS) |
-                          (8u << RCC_G0_PLLCFGR_N_POS) | (1u << RCC_G0_PLLCFGR_R_POS) |
-                          RCC_G0_PLLCFGR_REN;
-    rcc[RCC_G0_CR] |= RCC_CR_PLLON;
-    st = rcc_wait(b, &rcc[RCC_G0_CR], RCC_CR_PLLRDY, RCC_CR_PLLRDY);
+    st = pll_start(b, &rcc[RCC_G0_CR], &rcc[RCC_G0_PLLCFGR],
+                   RCC_G0_PLLCFGR_SRC_HSI | (0u << RCC_G0_PLLCFGR_M_POS) |
+                       (8u << RCC_G0_PLLCFGR_N_POS) | (1u << RCC_G0_PLLCFGR_R_POS) |
+                       RCC_G0_PLLCFGR_REN);
     if (st != HAL_OK) {
         return st;
     }
