@@ -124,6 +124,55 @@ static void test_timing_errors(void)
           "10 MHz 1M at 90 %%");
 }
 
+/*
+ * The oscillator tolerance the images' timings give (docs/mcu.md, "CAN needs a crystal"):
+ * ISO 11898-1 allows df <= SJW / (20 NBT) and df <= min(PS1, PS2) / (2 (13 NBT - PS2)) for NBT
+ * quanta per bit.  FDCAN's seg1 is the propagation and phase 1 segments together; the
+ * smaller of seg1 and seg2 stands for min(PS1, PS2) (seg2 in every timing here).
+ */
+static long double osc_tolerance(const fdcan_timing *t)
+{
+    const long double nbt = 1.0L + t->seg1 + t->seg2;
+    const long double ps = t->seg1 < t->seg2 ? t->seg1 : t->seg2;
+    const long double a = (long double)t->sjw / (20.0L * nbt);
+    const long double b = ps / (2.0L * (13.0L * nbt - t->seg2));
+    return a < b ? a : b;
+}
+
+static void test_timing_tolerance(void)
+{
+    /* the kernel clocks of the two images (170 MHz G4, 64 MHz G0, from HSI16 or a crystal) at
+     * every bitrate the images accept, at the driver's 87.5 % sample point */
+    static const uint32_t image_clocks[] = {170000000u, 64000000u};
+    static const uint32_t image_rates[] = {125000u, 250000u, 500000u, 1000000u};
+    long double worst = 1.0L;
+    for (size_t c = 0; c < TEST_COUNT(image_clocks); c++) {
+        for (size_t r = 0; r < TEST_COUNT(image_rates); r++) {
+            fdcan_timing t;
+            memset(&t, 0, sizeof t);
+            CHECK(fdcan_timing_calc(image_clocks[c], image_rates[r], 875, &t) == HAL_OK,
+                  "%u Hz %u bit/s", image_clocks[c], image_rates[r]);
+            const long double df = osc_tolerance(&t);
+            /* docs/mcu.md: 0.48 % per node (0.4797 % rounded) */
+            CHECK(df >= 0.004795L, "%u Hz %u bit/s: tolerance %.4Lf %%", image_clocks[c],
+                  image_rates[r], df * 100.0L);
+            worst = df < worst ? df : worst;
+        }
+    }
+    /* the figures docs/mcu.md quotes: G4 170 quanta with phase segment 2 of 21 at 500 kbit/s,
+     * 21 / (2 (13 x 170 - 21)); G0 128 quanta, 16, at 500 kbit/s */
+    fdcan_timing g4;
+    fdcan_timing g0;
+    CHECK(fdcan_timing_calc(170000000u, 500000u, 875, &g4) == HAL_OK && g4.seg1 + g4.seg2 == 169u &&
+              g4.seg2 == 21u && fabsl(osc_tolerance(&g4) - 21.0L / 4378.0L) < 1e-15L,
+          "G4 500k: %u %u", g4.seg1, g4.seg2);
+    CHECK(fdcan_timing_calc(64000000u, 500000u, 875, &g0) == HAL_OK && g0.seg1 + g0.seg2 == 127u &&
+              g0.seg2 == 16u && fabsl(osc_tolerance(&g0) - 16.0L / 3296.0L) < 1e-15L,
+          "G0 500k: %u %u", g0.seg1, g0.seg2);
+    test_figure("fdcan oscillator tolerance", "worst %.4Lf %% over both images' clocks, 125k..1M",
+                worst * 100.0L);
+}
+
 static void test_nbtp_layout(void)
 {
     /* RM0440 FDCAN_NBTP: NSJW 31:25, NBRP 24:16, NTSEG1 15:8, bit 7 reserved, NTSEG2 6:0,
@@ -288,9 +337,9 @@ static void test_filter_install(void)
 int main(int argc, char **argv)
 {
     static const test_case cases[] = {
-        TEST(test_timing_table),   TEST(test_timing_known),    TEST(test_timing_errors),
-        TEST(test_nbtp_layout),    TEST(test_apply_registers), TEST(test_filter_encode),
-        TEST(test_filter_install),
+        TEST(test_timing_table),     TEST(test_timing_known),   TEST(test_timing_errors),
+        TEST(test_timing_tolerance), TEST(test_nbtp_layout),    TEST(test_apply_registers),
+        TEST(test_filter_encode),    TEST(test_filter_install),
     };
     return test_run(cases, TEST_COUNT(cases), argc, argv);
 }
