@@ -36,5 +36,5 @@ TEST_BINS += $(BUILD)/tests/test_bno055
 $(BUILD)/tests/test_bno055: host_tests/test_bno055.c host_tests/testlib.h $(BNO055_HDRS) \
   $(BNO055_MODEL_HDRS) $(LIBBNO055) $(LIBBNO055_MODEL) $(LIBHAL_MOCK) $(LIBCARDAN)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) $(HAL_CFLAGS) -Ifirmware -Icardan $< $(LIBBNO055) $(LIBBNO055_MODEL) \
+	$(CC) $(HOST_CFLAGS) $(HAL_CFLAGS) -Ifirmware -Icardan -Ifirmware/mcu -Ihal/mcu $< $(LIBBNO055) $(LIBBNO055_MODEL) \
 	  $(LIBHAL_MOCK) $(LIBCARDAN) -lm $(LDFLAGS_SAN) -o $@

@@ -18,6 +18,7 @@
 #include "cardan.h"
 #include "hal_fault.h"
 #include "hal_mock.h"
+#include "mcu_board.h"
 #include "testlib.h"
 
 #define T0_US     1000000u /* virtual clock start */
@@ -42,6 +43,8 @@ typedef struct tracer {
     hal_mock_clock *clock;
     trace_entry e[TRACE_MAX];
     size_t n;
+    size_t stall_from; /* transfers from this one on time out (a hung chip or bus), SIZE_MAX:
+                          never */
 } tracer;
 
 static hal_status tr_transfer(void *ctx, uint8_t addr7, const uint8_t *wr, size_t wr_len,
@@ -49,7 +52,14 @@ static hal_status tr_transfer(void *ctx, uint8_t addr7, const uint8_t *wr, size_
 {
     tracer *t = (tracer *)ctx;
     uint64_t t0 = t->clock->now_us;
-    hal_status st = t->inner.ops->transfer(t->inner.ctx, addr7, wr, wr_len, rd, rd_len, timeout_us);
+    hal_status st;
+    if (t->n >= t->stall_from) {
+        /* the clock held low beyond the timeout: nothing transferred, the timeout spent */
+        hal_mock_clock_advance(t->clock, timeout_us);
+        st = HAL_ERR_TIMEOUT;
+    } else {
+        st = t->inner.ops->transfer(t->inner.ctx, addr7, wr, wr_len, rd, rd_len, timeout_us);
+    }
     if (t->n < TRACE_MAX) {
         trace_entry *e = &t->e[t->n++];
         e->t0 = t0;
@@ -96,6 +106,7 @@ static void setup(int with_gpio, bno055_model_motion motion, void *user)
     CHECK(bno055_model_init(&f->model, &f->bus, 0x28, motion, user) == HAL_OK, "model");
     f->tr.inner = f->mock_i2c;
     f->tr.clock = &f->clk;
+    f->tr.stall_from = SIZE_MAX;
     f->i2c.ops = &tr_ops;
     f->i2c.ctx = &f->tr;
     f->cfg = bno055_config_default;
@@ -813,6 +824,57 @@ static void test_timeout_stretch(void)
     fx.cfg.boot_polls = 60;
     st = init_dev();
     CHECK(st == BNO055_ERR_I2C_TIMEOUT, "init: %s", bno055_status_str(st));
+}
+
+/*
+ * The MCU images start the watchdog (MCU_WATCHDOG_US) before the node's first init, which
+ * blocks: it must end before the watchdog fires whatever the chip does, or a hung sensor
+ * would reset the node forever and no STATUS would ever report it.  Exhaustively: the chip
+ * stops answering (every transfer times out) from each transfer of a successful init on; the
+ * init ends with the timeout error each time.  With the reset line (the images'
+ * configuration) the worst case is the power-on reset time (650 ms, Table 0-2) plus boot_polls
+ * timed-out CHIP_ID polls (50 x (10 + 10) ms); without it (the Linux daemon's default, which
+ * has no watchdog) the SYS_TRIGGER reset's waits come on top, over 2 s: printed, not bound.
+ */
+static void test_blocking_init_within_watchdog(void)
+{
+    for (int line = 1; line >= 0; line--) {
+        setup(line, motion_tumble, NULL);
+        uint64_t t0 = fx.clk.now_us;
+        CHECK(init_dev() == BNO055_OK, "reset line %d: init", line);
+        const size_t n_ok = fx.tr.n;
+        uint64_t worst = fx.clk.now_us - t0;
+        const uint64_t ok_us = worst;
+        size_t worst_k = n_ok;
+        for (size_t k = 0; k < n_ok; k++) {
+            setup(line, motion_tumble, NULL);
+            fx.tr.stall_from = k;
+            t0 = fx.clk.now_us;
+            const bno055_status st = init_dev();
+            const uint64_t el = fx.clk.now_us - t0;
+            CHECK(st == BNO055_ERR_I2C_TIMEOUT, "reset line %d, stall from transfer %zu: %s", line,
+                  k, bno055_status_str(st));
+            if (el > worst) {
+                worst = el;
+                worst_k = k;
+            }
+        }
+        CHECK(worst >= (650u + 50u * 10u) * MS,
+              "reset line %d: worst case %llu us implausibly short", line,
+              (unsigned long long)worst);
+        if (line) {
+            /* the board's bring-up before node_init takes a few ms: keep 100 ms of margin */
+            CHECK(worst + 100u * MS < MCU_WATCHDOG_US,
+                  "the images' first init can block %llu us (stall from transfer %zu), the "
+                  "watchdog fires after %u us",
+                  (unsigned long long)worst, worst_k, (unsigned)MCU_WATCHDOG_US);
+        }
+        test_figure(line ? "first init, reset line (the MCU images; watchdog 2000 ms)"
+                         : "first init, SYS_TRIGGER reset (Linux default, no watchdog)",
+                    "%.1f ms when the chip answers, at most %.1f ms when it stops answering at "
+                    "any of its %zu transfers",
+                    (double)ok_us / 1000.0, (double)worst / 1000.0, n_ok);
+    }
 }
 
 /* The sensor resets mid-stream: detected (NACK, then CONFIG mode) and re-initialised. */
@@ -1672,6 +1734,7 @@ static const test_case cases[] = {
     TEST(test_init_steps_fault_at_every_step),
     TEST(test_init_steps_chip_vanishes),
     TEST(test_reinit_by_poll_never_blocks),
+    TEST(test_blocking_init_within_watchdog),
 };
 
 int main(int argc, char **argv)

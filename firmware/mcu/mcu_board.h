@@ -59,7 +59,9 @@
 #if !MCU_HSE_HZ_VALID(MCU_HSE_HZ)
 #error "MCU_HSE_HZ must be 0 (HSI16), 8000000, 16000000 or 24000000"
 #endif
-#define MCU_WATCHDOG_US 2000000u /* above the longest blocking step (BNO055 boot, 650 ms) */
+/* Above the longest blocking step, the first BNO055 init: 663 ms, at most 1,641 ms when the
+ * chip stops answering (test_bno055, test_blocking_init_within_watchdog). */
+#define MCU_WATCHDOG_US 2000000u
 
 /* GPIO line numbers (port * 16 + pin, mcu_gpio.h). */
 #if defined(MCU_PART_G4)
