@@ -22,15 +22,20 @@
  *    shortest rotation taking the mean specific force onto +z and, if the
  *    sensor was still (every gyro component's spread max - min below
  *    rest_gyro, every accelerometer component's below rest_acc, the mean
- *    |a| within rest_acc of 1 g, every mean gyro component within
+ *    |a| within rest_norm of 1 g, every mean gyro component within
  *    FUSION_BIAS_MAX), the mean gyro becomes the bias, whatever its size up
- *    to that limit.  Until then update returns FUSION_PENDING.
+ *    to that limit, and the mean |a| the gravity reference g_ref (else
+ *    g_ref = 1 g).  Until then update returns FUSION_PENDING.
  * 2. dt = t - t_prev from the timestamps (jitter and missed samples give
  *    longer dt, integrated as they are); dt above max_dt_us is a gap: dt is
  *    taken as 0 for that step (counted in gaps), so neither the gyro nor the
  *    accelerometer correction moves q (the correction acts through the
  *    integration); the next step corrects as usual.
- * 3. Rest, with | |a| - 1 g | < rest_acc: "still" when |gyro - bias| <
+ * 3. Rest, with | |a| - g_ref | < rest_acc and | |a| - 1 g | < rest_norm
+ *    (g_ref: gravity as this accelerometer measures it at rest, which
+ *    zero-g offset and sensitivity errors move from 1 g by up to about
+ *    0.14 g for an MPU-6050 within its datasheet tolerances; it follows |a|
+ *    with time constant 0.1 s while at rest): "still" when |gyro - bias| <
  *    rest_gyro (a bias is known); "steady" when the gyro's deviation from its
  *    running mean (time constant 0.1 s) is below rest_gyro at a mean rate
  *    within FUSION_BIAS_MAX and each accelerometer component is within
@@ -43,11 +48,17 @@
  *    about the vertical below FUSION_BIAS_MAX lasting that long is
  *    indistinguishable from an offset without a magnetometer and is taken for
  *    one.  At rest the correction gain is kp_rest instead of kp.  The bias is
- *    limited to +-FUSION_BIAS_MAX per component.
+ *    limited to +-FUSION_BIAS_MAX per component.  Steady (as above) with
+ *    | |a| - 1 g | < rest_norm but |a| not within rest_acc / 2 of g_ref for
+ *    10 rest_time_us: the mean |a| becomes g_ref (the sensor was turned into
+ *    an orientation where its accelerometer errors give another |a|, or
+ *    started moving), and rest can follow.  A constant linear acceleration
+ *    of up to about 0.5 g lasting that long (5 s) with a steady gyro is
+ *    taken for gravity.
  * 4. correction (Mahony): e = a/|a| x v, v = R(q)^T e_z the estimated up
  *    direction in the sensor frame; w = gyro - bias + kp e, the correction
- *    skipped when | |a| - 1 g | exceeds acc_reject (linear acceleration,
- *    impacts).  There is no integral term: the bias is learned at rest only,
+ *    skipped when | |a| - g_ref | exceeds acc_reject (linear
+ *    acceleration, impacts).  There is no integral term: the bias is learned at rest only,
  *    and a bias not yet known tilts the estimate by asin(|bias| / kp) in
  *    motion until the first rest.
  * 5. integration: q = q (x) dq, dq = (1 - |h|^2/2, h (1 - |h|^2/6)),
@@ -59,8 +70,8 @@
  * integration over 400 steps errs by at most 6.2e-5 rad in either.
  *
  * Gains (units): kp, kp_rest in 1/s (rad/s of correction per unit of
- * sin(error angle)); k_bias in 1/s; rest_gyro in rad/s; rest_acc, acc_reject
- * in g (fraction of standard gravity); times in microseconds.
+ * sin(error angle)); k_bias in 1/s; rest_gyro in rad/s; rest_acc, rest_norm,
+ * acc_reject in g (fraction of standard gravity); times in microseconds.
  *
  * Pure computation: no I/O, no heap, no global state.
  */
@@ -102,8 +113,11 @@ typedef struct {
     float kp_rest;         /* 1/s, correction gain at rest */
     float k_bias;          /* 1/s, bias follow rate at rest */
     float rest_gyro;       /* rad/s, rest: |gyro - bias| or gyro - running mean below this */
-    float rest_acc;        /* g, rest: | |a| - 1 | and acc - running mean below this */
-    float acc_reject;      /* g, no correction when | |a| - 1 | exceeds this */
+    float rest_acc;        /* g, rest: acc - running mean (each component) and
+                              | |a| - g_ref | below this */
+    float rest_norm;       /* g, rest and start-up: | |a| - 1 | below this (the
+                              accelerometer's own errors) */
+    float acc_reject;      /* g, no correction when | |a| - g_ref | exceeds this */
     uint32_t rest_time_us; /* rest must last this long before it is used */
     uint32_t max_dt_us;    /* longer intervals are gaps (not integrated) */
     uint32_t init_samples; /* 1..FUSION_INIT_MAX samples averaged at start */
@@ -116,6 +130,7 @@ typedef struct {
     int32_t k_bias;
     int32_t rest_gyro;
     int32_t rest_acc;
+    int32_t rest_norm;
     int32_t acc_reject;
     uint32_t rest_time_us;
     uint32_t max_dt_us;
@@ -138,10 +153,12 @@ typedef struct {
                               start-up mean became the bias */
     float gyro_mean[3];    /* rad/s, running mean (time constant 0.1 s) for rest */
     float acc_mean[3];     /* g, running mean (time constant 0.1 s) for rest */
+    float g_ref;           /* g, |a| of gravity as measured: 1 until a rest, then |a| at rest */
     uint64_t t_prev_us;    /* timestamp of the last accepted sample */
     uint32_t n;            /* samples accepted */
     uint32_t rest_us;      /* time the sensor has been still against the bias */
     uint32_t steady_us;    /* time the sensor has been steady but not still */
+    uint32_t far_us;       /* time steady with |a| plausible but away from g_ref */
     uint32_t gaps;         /* intervals above max_dt_us */
     uint8_t at_rest;       /* 1 while rest is detected */
     uint8_t bias_ok;       /* 1 once bias holds an estimate (start-up or rest) */
@@ -162,10 +179,12 @@ typedef struct {
     int32_t init_gyro_max;
     int32_t gyro_mean[3];
     int32_t acc_mean[3];
+    int32_t g_ref;
     uint64_t t_prev_us;
     uint32_t n;
     uint32_t rest_us;
     uint32_t steady_us;
+    uint32_t far_us;
     uint32_t gaps;
     uint8_t at_rest;
     uint8_t bias_ok;
@@ -174,11 +193,13 @@ typedef struct {
 
 /**
  * Fills *cfg with the defaults: kp 0.1/s, kp_rest 3/s, k_bias 0.5/s,
- * rest_gyro 0.05 rad/s, rest_acc 0.05 g, acc_reject 0.1 g, rest_time 0.5 s,
- * max_dt 0.1 s, init_samples 32.  Chosen on the BROAD fast-rotation trial
- * (inclination error after the initial rest, float and Q24 alike: RMS
- * 1.60 deg, worst 4.59 deg; gyro integration alone: RMS 1.74, worst 4.35;
- * kp 1/s: RMS 3.3, worst 10.1), see host_tests/test_fusion.c.
+ * rest_gyro 0.05 rad/s, rest_acc 0.05 g, rest_norm 0.15 g, acc_reject 0.1 g,
+ * rest_time 0.5 s, max_dt 0.1 s, init_samples 32.  Chosen on the BROAD
+ * fast-rotation trial (inclination error after the initial rest, float and
+ * Q24 alike: RMS 1.61 deg, worst 4.62 deg; gyro integration alone: RMS
+ * 1.74, worst 4.35; kp 1/s: RMS 3.3, worst 10.1), see
+ * host_tests/test_fusion.c; rest_norm covers an MPU-6050 within its
+ * datasheet's zero-g and sensitivity tolerances.
  */
 void fusion_config_default_f(fusion_config_f *cfg);
 /** Q24 default gains: the float defaults rounded to Q24. */
@@ -187,8 +208,8 @@ void fusion_config_default_q(fusion_config_q *cfg);
 /**
  * Starts a filter with cfg (copied).  FUSION_OK, or FUSION_ERR_ARG (NULL,
  * init_samples outside 1..FUSION_INIT_MAX, max_dt_us outside 1..100000,
- * kp or kp_rest outside 0..10, k_bias outside 0..10, rest_gyro or rest_acc
- * outside 0..1, acc_reject outside 0..4, or NaN).  These limits, the input
+ * kp or kp_rest outside 0..10, k_bias outside 0..10, rest_gyro, rest_acc or
+ * rest_norm outside 0..1, acc_reject outside 0..4, or NaN).  These limits, the input
  * limits and the bias limit FUSION_BIAS_MAX keep every Q24 intermediate below
  * 128 in magnitude (bounds in fusion_impl.inc).
  */

@@ -23,7 +23,9 @@
  * kp |e| <= 10 * 1.01 (kp <= 10 by the configuration check, e a cross
  * product of two unit vectors), so |w| <= 71; squares are formed only of
  * values below 1 (rest thresholds, checked componentwise first) or of
- * |h| = |w| dt / 2 <= 3.6 (dt <= 0.1 s), |h|^2 <= 39.
+ * |h| = |w| dt / 2 <= 3.6 (dt <= 0.1 s), |h|^2 <= 39.  g_ref is |a| or the
+ * norm of the running mean of a plausible gravity (within rest_norm <= 1 of
+ * 1 g, the mean within rest_acc <= 1 per component of it), below 4.
  */
 
 /* Default gains and thresholds, tuned on the BROAD fast-rotation trial
@@ -33,6 +35,7 @@
 #define FUSION_DEF_K_BIAS     0.5
 #define FUSION_DEF_REST_GYRO  0.05
 #define FUSION_DEF_REST_ACC   0.05
+#define FUSION_DEF_REST_NORM  0.15
 #define FUSION_DEF_ACC_REJECT 0.1
 #define FUSION_DEF_REST_US    500000u
 #define FUSION_DEF_MAX_DT_US  100000u
@@ -51,6 +54,7 @@ void FN(fusion_config_default)(CFG *cfg)
     cfg->k_bias = C(FUSION_DEF_K_BIAS);
     cfg->rest_gyro = C(FUSION_DEF_REST_GYRO);
     cfg->rest_acc = C(FUSION_DEF_REST_ACC);
+    cfg->rest_norm = C(FUSION_DEF_REST_NORM);
     cfg->acc_reject = C(FUSION_DEF_ACC_REJECT);
     cfg->rest_time_us = FUSION_DEF_REST_US;
     cfg->max_dt_us = FUSION_DEF_MAX_DT_US;
@@ -69,7 +73,8 @@ fusion_status FN(fusion_init)(ST *f, const CFG *cfg)
         cfg->max_dt_us < 1u || cfg->max_dt_us > FUSION_MAX_DT_LIMIT ||
         !FN(in_range)(cfg->kp, C(10.0)) || !FN(in_range)(cfg->kp_rest, C(10.0)) ||
         !FN(in_range)(cfg->k_bias, C(10.0)) || !FN(in_range)(cfg->rest_gyro, C(1.0)) ||
-        !FN(in_range)(cfg->rest_acc, C(1.0)) || !FN(in_range)(cfg->acc_reject, C(4.0))) {
+        !FN(in_range)(cfg->rest_acc, C(1.0)) || !FN(in_range)(cfg->rest_norm, C(1.0)) ||
+        !FN(in_range)(cfg->acc_reject, C(4.0))) {
         return FUSION_ERR_ARG;
     }
     memset(f, 0, sizeof(*f));
@@ -135,7 +140,7 @@ static fusion_status FN(start)(ST *f, uint64_t t_us, const FX gyro[3], const FX 
         u[1] = C(0.0);
         u[2] = C(1.0);
     }
-    still = ABS(anorm - C(1.0)) < f->cfg.rest_acc;
+    still = ABS(anorm - C(1.0)) < f->cfg.rest_norm;
     for (i = 0; i < 3; i++) {
         FX d = f->init_gyro_hi[i] - f->init_gyro_lo[i];
         spread = d > spread ? d : spread;
@@ -147,6 +152,7 @@ static fusion_status FN(start)(ST *f, uint64_t t_us, const FX gyro[3], const FX 
         f->acc_mean[i] = f->init_acc[i];
     }
     FN(quat_from_up)(u, f->q);
+    f->g_ref = still ? anorm : C(1.0);
     if (still && spread < f->cfg.rest_gyro) {
         for (i = 0; i < 3; i++) {
             f->bias[i] = f->init_gyro[i];
@@ -188,7 +194,9 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     FX dt;
     FX kp;
     uint64_t dt_us;
+    uint64_t long_us;
     int acc_ok;
+    int near;
     int still;
     int steady;
     int i;
@@ -218,6 +226,7 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     }
     dt = DT_S((uint32_t)dt_us);
     anorm = NORM3(acc, an);
+    long_us = (uint64_t)f->cfg.rest_time_us * FUSION_REST_LONG;
 
     /* Rest needs the accelerometer near 1 g and the gyro either still
      * against a known bias (|gyro - bias| < rest_gyro, for rest_time: reacts
@@ -242,13 +251,27 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
             steady = 0;
         }
     }
-    acc_ok = ABS(anorm - C(1.0)) < f->cfg.rest_acc;
-    still = still && acc_ok &&
+    acc_ok = ABS(anorm - C(1.0)) < f->cfg.rest_norm;
+    near = acc_ok && ABS(anorm - f->g_ref) < f->cfg.rest_acc;
+    still = still && near &&
             MUL(w[0], w[0]) + MUL(w[1], w[1]) + MUL(w[2], w[2]) <
                 MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
-    steady = steady && acc_ok &&
-             MUL(dg[0], dg[0]) + MUL(dg[1], dg[1]) + MUL(dg[2], dg[2]) <
-                 MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
+    steady = steady && MUL(dg[0], dg[0]) + MUL(dg[1], dg[1]) + MUL(dg[2], dg[2]) <
+                           MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
+    /* steady with |a| a plausible gravity but not within rest_acc / 2 of g_ref
+     * (a sensor whose accelerometer errors give another |a| in this orientation)
+     * for FUSION_REST_LONG rest times: the mean |a| becomes the reference, and
+     * rest can follow.  Half the tolerance, so that |a| at the edge of near,
+     * where noise makes near come and go, is re-centred too. */
+    f->far_us = steady && acc_ok && !(ABS(anorm - f->g_ref) < MUL(C(0.5), f->cfg.rest_acc))
+                    ? FN(add_us)(f->far_us, dt_us)
+                    : 0u;
+    if ((uint64_t)f->far_us >= long_us) {
+        FX um[3];
+        f->g_ref = NORM3(f->acc_mean, um);
+        f->far_us = 0u;
+    }
+    steady = steady && near;
     f->rest_us = still ? FN(add_us)(f->rest_us, dt_us) : 0u;
     f->steady_us = steady && !still ? FN(add_us)(f->steady_us, dt_us) : 0u;
     if (f->rest_us >= f->cfg.rest_time_us) {
@@ -259,8 +282,7 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
         }
         f->at_rest = 1;
     } else if (f->steady_us >= f->cfg.rest_time_us &&
-               (!f->bias_ok ||
-                (uint64_t)f->steady_us >= (uint64_t)f->cfg.rest_time_us * FUSION_REST_LONG)) {
+               (!f->bias_ok || (uint64_t)f->steady_us >= long_us)) {
         for (i = 0; i < 3; i++) {
             f->bias[i] = FN(clamp_bias)(f->gyro_mean[i]);
             w[i] = gyro[i] - f->bias[i];
@@ -277,11 +299,15 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
             f->gyro_mean[i] = f->gyro_mean[i] + MUL(alpha, gyro[i] - f->gyro_mean[i]);
             f->acc_mean[i] = f->acc_mean[i] + MUL(alpha, acc[i] - f->acc_mean[i]);
         }
+        if (f->at_rest) {
+            /* at rest |a| is gravity as this sensor measures it in this orientation */
+            f->g_ref = f->g_ref + MUL(alpha, anorm - f->g_ref);
+        }
     }
 
     /* Mahony correction: e = a/|a| x v, v = R(q)^T e_z. */
     kp = f->at_rest ? f->cfg.kp_rest : f->cfg.kp;
-    if (anorm > C(0.0) && ABS(anorm - C(1.0)) <= f->cfg.acc_reject) {
+    if (anorm > C(0.0) && ABS(anorm - f->g_ref) <= f->cfg.acc_reject) {
         const FX *q = f->q;
         FX v[3];
         FX e[3];

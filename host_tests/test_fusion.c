@@ -90,6 +90,7 @@ static void cfg_q_from_f(const fusion_config_f *c, fusion_config_q *q)
     q->k_bias = (int32_t)lrint(c->k_bias * Q24);
     q->rest_gyro = (int32_t)lrint(c->rest_gyro * Q24);
     q->rest_acc = (int32_t)lrint(c->rest_acc * Q24);
+    q->rest_norm = (int32_t)lrint(c->rest_norm * Q24);
     q->acc_reject = (int32_t)lrint(c->acc_reject * Q24);
     q->rest_time_us = c->rest_time_us;
     q->max_dt_us = c->max_dt_us;
@@ -172,6 +173,16 @@ static void test_config_errors(void)
     fusion_config_default_f(&c);
     c.max_dt_us = 200000;
     CHECK(fusion_init_f(&f, &c) == FUSION_ERR_ARG, "max_dt above 100 ms");
+    fusion_config_default_f(&c);
+    c.rest_norm = 1.01f;
+    CHECK(fusion_init_f(&f, &c) == FUSION_ERR_ARG, "rest_norm above 1");
+    c.rest_norm = NAN;
+    CHECK(fusion_init_f(&f, &c) == FUSION_ERR_ARG, "NaN rest_norm");
+    c.rest_norm = 1.0f;
+    CHECK(fusion_init_f(&f, &c) == FUSION_OK, "rest_norm 1");
+    cq.rest_norm = -1;
+    CHECK(fusion_init_q(&q, &cq) == FUSION_ERR_ARG, "negative rest_norm q");
+    fusion_config_default_q(&cq);
     cq.k_bias = -1;
     CHECK(fusion_init_q(&q, &cq) == FUSION_ERR_ARG, "negative k_bias q");
     fusion_config_default_q(&cq);
@@ -181,7 +192,8 @@ static void test_config_errors(void)
     fusion_config_default_f(&c);
     fusion_config_default_q(&cq);
     CHECK(cq.kp == (int32_t)lrint(c.kp * Q24) &&
-              cq.acc_reject == (int32_t)lrint(c.acc_reject * Q24),
+              cq.acc_reject == (int32_t)lrint(c.acc_reject * Q24) &&
+              cq.rest_norm == (int32_t)lrint(c.rest_norm * Q24) && c.rest_norm == 0.15f,
           "Q24 defaults");
     CHECK(FUSION_Q24(-0.25) == -4194304 && FUSION_Q24(1.0) == FUSION_Q24_ONE, "FUSION_Q24");
 }
@@ -502,6 +514,7 @@ typedef struct {
     double incl_f, incl_q; /* worst inclination error after the settle time, deg */
     double yaw_f, yaw_q;   /* heading drift from the settle time to the end, deg/s */
     double bias_f, bias_q; /* worst bias component error at the end, rad/s */
+    double end_f, end_q;   /* inclination error at the end, deg */
     int rest_f, rest_q;    /* at_rest at the end */
     int ok;                /* every update returned FUSION_OK after the start */
 } offset_result;
@@ -524,6 +537,10 @@ static void start_motion(double t, double q[4], double w[3])
 /* A sensor at rest in q0 (after a 1 s rocking about x when moving_start), gyro with a
  * constant zero-rate offset (rad/s) and +-0.002 rad/s noise, accelerometer with
  * +-0.002 g noise, 200 Hz for dur_s; errors measured from settle_s on. */
+/* Accelerometer error of run_offset: a_measured = scale (a + zero_g), g; none by default. */
+static double acc_zero_g[3];
+static double acc_scale = 1.0;
+
 static void run_offset(const double q0[4], const double off[3], int moving_start, double dur_s,
                        double settle_s, offset_result *r)
 {
@@ -559,7 +576,7 @@ static void run_offset(const double q0[4], const double off[3], int moving_start
         acc_at_rest(qt, a);
         for (j = 0; j < 3; j++) {
             g[j] = wb[j] + off[j] + noise(&seed, 0.002);
-            a[j] += noise(&seed, 0.002);
+            a[j] = acc_scale * (a[j] + acc_zero_g[j]) + noise(&seed, 0.002);
         }
         pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
         if (p.st_f == FUSION_PENDING && p.st_q == FUSION_PENDING) {
@@ -583,6 +600,8 @@ static void run_offset(const double q0[4], const double off[3], int moving_start
             ef = incl_err(qf, qt) * RAD2DEG;
             eq = incl_err(qq, qt) * RAD2DEG;
             r->incl_f = ef > r->incl_f ? ef : r->incl_f;
+            r->end_f = ef;
+            r->end_q = eq;
             r->incl_q = eq > r->incl_q ? eq : r->incl_q;
             if (k + 1u == n) {
                 r->yaw_f = heading_change(qs_f, qf) * RAD2DEG / (t - settle_s);
@@ -658,6 +677,85 @@ static void test_large_offsets(void)
     }
 }
 
+/*
+ * An MPU-6050's accelerometer within its datasheet tolerances (PS-MPU-6000A 6.2: zero-g
+ * initial calibration tolerance +-50 mg on x and y, +-80 mg on z; sensitivity +-3 %) measures
+ * |a| between about 0.89 and 1.14 g at rest, depending on the part and the orientation.  At
+ * the worst corners (+-50, 50, +-80 mg, x 0.97 and 1.03), three orientations, still and rocking
+ * starts, gyro offsets of 5, -5, 3 deg/s: the sensor is found at rest, the gyro bias is
+ * learned, and the inclination ends where the accelerometer puts it (the angle between the
+ * true vertical and the direction of u + zero_g, which no filter without an accelerometer
+ * calibration can remove) within 0.3 deg.  Before the rest test took the gravity the sensor
+ * measures at rest (g_ref) rather than 1 g, none of the 48 cases but 5 found rest, and the
+ * inclination errors reached 66 to 172 deg.
+ */
+static void test_accel_errors(void)
+{
+    static const double tilts[][4] = {
+        {1, 0, 0, 0},
+        {0.8660254037844387, 0, 0.3535533905932738, -0.3535533905932738}, /* 60 deg, mixed */
+        {0, 1, 0, 0},                                                     /* upside down */
+    };
+    const double off[3] = {5 * DEG2RAD, -5 * DEG2RAD, 3 * DEG2RAD};
+    double worst_end = 0.0;
+    double worst_settled = 0.0;
+    int cases = 0;
+    for (int moving = 0; moving < 2; moving++) {
+        for (size_t m = 0; m < sizeof(tilts) / sizeof(tilts[0]); m++) {
+            for (int corner = 0; corner < 8; corner++) {
+                const int sx = (corner & 1) ? 1 : -1;
+                const int sz = (corner & 2) ? 1 : -1;
+                const int sc = (corner & 4) ? 1 : -1;
+                double u[3];
+                double v[3];
+                offset_result r;
+                acc_zero_g[0] = 0.05 * sx;
+                acc_zero_g[1] = 0.05;
+                acc_zero_g[2] = 0.08 * sz;
+                acc_scale = 1.0 + 0.03 * sc;
+                /* the accelerometer's own inclination error: angle(u, u + zero_g) */
+                acc_at_rest(tilts[m], u);
+                for (int j = 0; j < 3; j++) {
+                    v[j] = u[j] + acc_zero_g[j];
+                }
+                const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                                      u[0] * v[1] - u[1] * v[0]};
+                const double implied = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
+                                             u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) *
+                                       RAD2DEG;
+                /* settled: 1 s after a still start; after a rocking start the 1 s motion,
+                 * then FUSION_REST_LONG rest times (5 s) until |a| becomes the reference,
+                 * the rest time and the convergence (3 s at kp_rest) */
+                const double settle = moving ? 10.0 : 1.0;
+                run_offset(tilts[m], off, moving, 30.0, settle, &r);
+                cases++;
+                CHECK(r.ok && r.rest_f && r.rest_q,
+                      "%s tilt %zu corner %d: ok %d, rest float %d fixed %d",
+                      moving ? "rocking" : "still", m, corner, r.ok, r.rest_f, r.rest_q);
+                CHECK(r.bias_f < 1e-3 && r.bias_q < 1e-3,
+                      "%s tilt %zu corner %d: bias error float %g fixed %g rad/s",
+                      moving ? "rocking" : "still", m, corner, r.bias_f, r.bias_q);
+                CHECK(fabs(r.end_f - implied) < 0.3 && fabs(r.end_q - implied) < 0.3,
+                      "%s tilt %zu corner %d: inclination at the end float %.3f fixed %.3f deg, "
+                      "the accelerometer's %.3f",
+                      moving ? "rocking" : "still", m, corner, r.end_f, r.end_q, implied);
+                CHECK(r.incl_f < implied + 0.5 && r.incl_q < implied + 0.5,
+                      "%s tilt %zu corner %d: worst inclination after %.0f s float %.3f fixed "
+                      "%.3f deg, the accelerometer's %.3f",
+                      moving ? "rocking" : "still", m, corner, settle, r.incl_f, r.incl_q, implied);
+                worst_end = fmax(worst_end, fmax(fabs(r.end_f - implied), fabs(r.end_q - implied)));
+                worst_settled = fmax(worst_settled, fmax(r.incl_f, r.incl_q) - implied);
+            }
+        }
+    }
+    acc_zero_g[0] = acc_zero_g[1] = acc_zero_g[2] = 0.0;
+    acc_scale = 1.0;
+    test_figure("accelerometer at its datasheet tolerances",
+                "%d cases: rest and bias found in all; inclination at the end within %.3f deg "
+                "of the accelerometer's own, settled within %.3f deg above it",
+                cases, worst_end, worst_settled);
+}
+
 /* The reviewer's case: level, at rest, 5 deg/s offset on x.  Before the rest
  * detection used the gyro's variation the bias was never learned and the roll
  * settled at asin(bias / kp): 31.7 deg at 10 s, 59 deg at 60 s. */
@@ -711,7 +809,9 @@ static void test_start_bias_criterion(void)
         {{0.69, -0.69, 0.69}, 0.0, {0, 0, 1}, 0.0, 1, "0.69 rad/s"},
         {{0.0, 0.0, 0.71}, 0.0, {0, 0, 1}, 0.0, 0, "0.71 rad/s beyond FUSION_BIAS_MAX"},
         {{0.1, 0, 0}, 0.03, {0, 0, 1}, 0.0, 0, "spread 0.06 rad/s"},
-        {{0.1, 0, 0}, 0.0, {0, 0, 1.06}, 0.0, 0, "1.06 g"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 1.16}, 0.0, 0, "1.16 g, beyond rest_norm"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 0.84}, 0.0, 0, "0.84 g, beyond rest_norm"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 1.14}, 0.0, 1, "1.14 g (accelerometer errors)"},
         {{0.1, 0, 0}, 0.0, {0, 0.5, 0.866}, 0.03, 0, "acc spread 0.06 g"},
         {{0.1, 0, 0}, 0.0, {0, 0.5, 0.866}, 0.02, 1, "acc spread 0.04 g, tilted"},
     };
@@ -1303,15 +1403,15 @@ static void test_xio_sensor_data(void)
 }
 
 static const test_case cases[] = {
-    TEST(test_config_errors),        TEST(test_update_errors),
-    TEST(test_initial_attitude),     TEST(test_constant_rate_integration),
-    TEST(test_bias_at_rest),         TEST(test_gap),
-    TEST(test_gap_correction),       TEST(test_tilt_recovery),
-    TEST(test_large_offsets),        TEST(test_offset_5dps_regression),
-    TEST(test_start_bias_criterion), TEST(test_motion_not_rest),
-    TEST(test_offset_change),        TEST(test_bias_clamp_ramp),
-    TEST(test_linear_acc_rejection), TEST(test_broad_fast_rotation),
-    TEST(test_xio_sensor_data),
+    TEST(test_config_errors),          TEST(test_update_errors),
+    TEST(test_initial_attitude),       TEST(test_constant_rate_integration),
+    TEST(test_bias_at_rest),           TEST(test_gap),
+    TEST(test_gap_correction),         TEST(test_tilt_recovery),
+    TEST(test_large_offsets),          TEST(test_accel_errors),
+    TEST(test_offset_5dps_regression), TEST(test_start_bias_criterion),
+    TEST(test_motion_not_rest),        TEST(test_offset_change),
+    TEST(test_bias_clamp_ramp),        TEST(test_linear_acc_rejection),
+    TEST(test_broad_fast_rotation),    TEST(test_xio_sensor_data),
 };
 
 int main(int argc, char **argv)
