@@ -205,6 +205,7 @@ static void latch(imu_model *m, uint64_t k)
         if (m->gyro_noise > 0.0) {
             gyro[i] += m->gyro_noise * gauss(m->seed, k, (uint32_t)i);
         }
+        acc[i] = (1.0 + m->acc_sens_err) * (acc[i] + m->acc_zero_g[i]);
         if (m->acc_noise > 0.0) {
             acc[i] += m->acc_noise * gauss(m->seed, k, 3u + (uint32_t)i);
         }
@@ -346,4 +347,16 @@ void imu_model_drop_edges(imu_model *m, uint64_t first, uint64_t count)
         m->drop_first = first;
         m->drop_count = count;
     }
+}
+
+void imu_model_set_acc_errors(imu_model *m, const double zero_g[3], double sens_err)
+{
+    int i;
+    if (m == NULL) {
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        m->acc_zero_g[i] = zero_g != NULL ? zero_g[i] : 0.0;
+    }
+    m->acc_sens_err = sens_err;
 }

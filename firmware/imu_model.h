@@ -23,7 +23,8 @@
  * missed interrupt: the data still change).
  *
  * Readings: motion mode: gyro = omega + bias + noise (rad/s, sensor frame);
- * accelerometer = R(q)^T (a_world - g_world) / g0 + noise (g), world z up,
+ * accelerometer = (1 + e) (R(q)^T (a_world - g_world) / g0 + zero_g) + noise (g)
+ * (e and zero_g from imu_model_set_acc_errors, none by default), world z up,
  * g_world = (0, 0, -g0), g0 = 9.80665 m/s^2; noise Gaussian from a seeded
  * hash of (seed, sample, channel), so re-reading a sample gives the same
  * bytes.  Replay mode: sample k is row k (gyro rad/s, acc g) at the row's
@@ -74,9 +75,11 @@ typedef struct {
     void *motion_user;
     const imu_model_row *rows;
     size_t nrows;
-    double gyro_bias[3]; /* rad/s */
-    double gyro_noise;   /* rad/s, standard deviation */
-    double acc_noise;    /* g, standard deviation */
+    double gyro_bias[3];  /* rad/s */
+    double gyro_noise;    /* rad/s, standard deviation */
+    double acc_noise;     /* g, standard deviation */
+    double acc_zero_g[3]; /* g, zero-g offset of each axis */
+    double acc_sens_err;  /* relative sensitivity error: acc = (1 + e) (true + zero-g) */
     uint64_t seed;
     uint32_t jitter_us;  /* edges and samples move by up to +-jitter_us */
     uint64_t drop_first; /* first sample whose edge is dropped */
@@ -106,6 +109,9 @@ void imu_model_set_replay(imu_model *m, const imu_model_row *rows, size_t n);
 /** Sets the gyro bias (rad/s, 3 values or NULL for none), noise levels and the noise seed. */
 void imu_model_set_errors(imu_model *m, const double gyro_bias[3], double gyro_noise,
                           double acc_noise, uint64_t seed);
+/** Accelerometer errors: zero-g offsets (g, 3 values or NULL for none) and the relative
+ * sensitivity error (e.g. 0.03 for +3 %); the reading is (1 + sens_err) (true + zero_g). */
+void imu_model_set_acc_errors(imu_model *m, const double zero_g[3], double sens_err);
 /** Jitter of the sample instants: uniform within +-us (less than half a period). */
 void imu_model_set_jitter(imu_model *m, uint32_t us);
 /** Drops the edges of samples first .. first + count - 1 (counting from the timeline start). */

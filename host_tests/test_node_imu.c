@@ -443,6 +443,85 @@ static void test_node_imu_fixed(void)
 }
 
 /*
+ * An MPU-6050 whose accelerometer is at a corner of its datasheet tolerances (PS-MPU-6000A
+ * 6.2: zero-g -50, +50, +80 mg, sensitivity +3 %: |a| = 1.138 g in the start pose) and whose
+ * gyro is off by 5, -5, 3 deg/s, through the whole node: start at rest tilted, the rotation,
+ * rest in another orientation.  In both rests the published inclination is where the
+ * accelerometer itself puts the vertical (the angle between the true up and up + zero_g,
+ * computed here) within 0.3 deg, and the gyro bias is learned (calibration byte 0xFC), on the
+ * float and the fixed path.  With the rest taken at 1 g +- 0.05 the start was not still, and
+ * the first rest was 12.1 deg off.
+ */
+/* The accelerometer's own inclination error in the pose q: angle(u, u + zero_g), u the true up
+ * direction in the sensor frame (the sensitivity error does not turn it). */
+static double acc_implied(const double q[4], const double zero_g[3])
+{
+    double u[3];
+    double v[3];
+    up_of(q, u);
+    for (int i = 0; i < 3; i++) {
+        v[i] = u[i] + zero_g[i];
+    }
+    const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                          u[0] * v[1] - u[1] * v[0]};
+    return atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
+                 u[0] * v[0] + u[1] * v[1] + u[2] * v[2]);
+}
+
+static void run_accel_tolerance(uint8_t fixed)
+{
+    fixture *f = &fx_storage;
+    node_config cfg;
+    census c;
+    imu_model_truth tr;
+    static const double bias[3] = {0.0872664626, -0.0872664626, 0.0523598776};
+    static const double zero_g[3] = {-0.05, 0.05, 0.08};
+    const char *name = fixed ? "fixed" : "float";
+    fx_setup(f, fixed);
+    imu_model_set_errors(&f->model, bias, 0.002, 0.002, 11);
+    imu_model_set_acc_errors(&f->model, zero_g, 0.03);
+    node_config_default(&cfg, NODE_ID);
+    cfg.rate_hz = f->hw.src[0].max_rate_hz;
+    cfg.path = fixed ? NODE_PATH_FIXED : NODE_PATH_FLOAT;
+    CHECK(node_init(&f->n, &f->hw, &cfg, f->clk.now_us) == NODE_OK, "node_init");
+    fx_collect(f);
+    /* the first rest, 1 s after the start until the rotation at T0 + 2 s */
+    const uint64_t t_rest0 = T0_US + 1000000u;
+    const uint64_t t_rot = T0_US + 2000000u;
+    /* the rotation ends at T0 + 6 s; then the re-centring of g_ref if |a| moved (5 s steady),
+     * the rest time and the convergence */
+    const uint64_t t_check = T0_US + 15000000u;
+    fx_run_until(f, t_check + 1000000u);
+    check_frames(f, log_index_at(f, t_rest0), log_index_at(f, t_rot), &c);
+    motion_truth(&f->mot, (double)t_rest0 * 1e-6, &tr);
+    double implied = acc_implied(tr.q, zero_g);
+    test_figure("accelerometer at its datasheet tolerances",
+                "%s path, first rest: inclination worst %.3f deg, the accelerometer's own %.3f",
+                name, c.incl_max * RAD2DEG, implied * RAD2DEG);
+    CHECK(c.valid > 150u && c.invalid == 0u, "first rest: valid %u invalid %u", c.valid, c.invalid);
+    CHECK(fabs(c.incl_max - implied) < 0.3 / RAD2DEG,
+          "first rest: inclination %.3f deg, accelerometer %.3f", c.incl_max * RAD2DEG,
+          implied * RAD2DEG);
+    check_frames(f, log_index_at(f, t_check), f->nlog, &c);
+    motion_truth(&f->mot, (double)t_check * 1e-6, &tr);
+    implied = acc_implied(tr.q, zero_g);
+    test_figure("accelerometer at its datasheet tolerances",
+                "%s path, last second: inclination worst %.3f deg, the accelerometer's own "
+                "%.3f deg, calibration 0x%02X",
+                name, c.incl_max * RAD2DEG, implied * RAD2DEG, c.last_calib);
+    CHECK(c.valid > 150u && c.invalid == 0u, "end: valid %u invalid %u", c.valid, c.invalid);
+    CHECK(c.last_calib == 0xFCu, "gyro bias learned: calibration 0x%02X", c.last_calib);
+    CHECK(fabs(c.incl_max - implied) < 0.3 / RAD2DEG,
+          "end: inclination %.3f deg, accelerometer %.3f", c.incl_max * RAD2DEG, implied * RAD2DEG);
+}
+
+static void test_node_imu_accel_tolerance(void)
+{
+    run_accel_tolerance(0);
+    run_accel_tolerance(1);
+}
+
+/*
  * The node's clock and the IMU's oscillator differ (here the node runs at 199 Hz against the
  * IMU's 200 Hz, 0.5 %): the phase between the node's grid and the edges slides through zero,
  * and when two edges are queued at a poll the newest is used (the burst reads the newest
@@ -577,11 +656,9 @@ static void test_node_imu_setup_and_absent_sensor(void)
 int main(int argc, char **argv)
 {
     static const test_case cases[] = {
-        TEST(test_node_imu_float),
-        TEST(test_node_imu_fixed),
-        TEST(test_node_imu_clock_mismatch),
-        TEST(test_node_imu_gpio_faults),
-        TEST(test_node_imu_setup_and_absent_sensor),
+        TEST(test_node_imu_float),           TEST(test_node_imu_fixed),
+        TEST(test_node_imu_accel_tolerance), TEST(test_node_imu_clock_mismatch),
+        TEST(test_node_imu_gpio_faults),     TEST(test_node_imu_setup_and_absent_sensor),
     };
     return test_run(cases, TEST_COUNT(cases), argc, argv);
 }
