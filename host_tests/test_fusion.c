@@ -1056,10 +1056,15 @@ static void test_bias_clamp_ramp(void)
  * rotation: the accelerometer reads (ax, 0, 1).  Returns the worst inclination from
  * level (deg) over the acceleration for float and fixed, and whether every update
  * after the start returned FUSION_OK and no rest was detected during it. */
-static int run_linear_acc(double ax, double *tilt_f, double *tilt_q)
+/* Level at rest for 2 s (a gyro offset, learned at the start), then a constant forward
+ * acceleration ax (g) for dur_s.  Returns whether every status was right, rest held before
+ * the acceleration and none came during its first 5 s; the worst inclination during it and,
+ * in *rest_s, when rest was first found after its onset (s, -1 for never). */
+static int run_linear_acc(double ax, double dur_s, double *tilt_f, double *tilt_q, double *rest_s)
 {
     const double bias[3] = {0.01, -0.02, 0.005};
     const double level[4] = {1, 0, 0, 0};
+    const uint32_t n = 200u * 2u + (uint32_t)(dur_s * 200.0 + 0.5);
     fusion_config_f c;
     pair p;
     int ok = 1;
@@ -1068,7 +1073,8 @@ static int run_linear_acc(double ax, double *tilt_f, double *tilt_q)
     pair_init(&p, &c);
     *tilt_f = 0;
     *tilt_q = 0;
-    for (k = 0; k < 200u * 3u; k++) {
+    *rest_s = -1.0;
+    for (k = 0; k < n; k++) {
         const double a_still[3] = {0, 0, 1};
         const double a_acc[3] = {ax, 0, 1};
         int accel = k >= 200u * 2u;
@@ -1082,48 +1088,66 @@ static int run_linear_acc(double ax, double *tilt_f, double *tilt_q)
             ok &= p.f.at_rest && p.q.at_rest && p.f.bias_ok && p.q.bias_ok;
         }
         if (accel) {
+            const double t = (double)(k - 200u * 2u) / 200.0;
             double qf[4];
             double qq[4];
-            ok &= !p.f.at_rest && !p.q.at_rest;
-            quat_f(&p, qf);
-            quat_q(&p, qq);
-            *tilt_f = fmax(*tilt_f, incl_err(qf, level) * RAD2DEG);
-            *tilt_q = fmax(*tilt_q, incl_err(qq, level) * RAD2DEG);
+            ok &= p.f.at_rest == p.q.at_rest;
+            if (p.f.at_rest && *rest_s < 0.0) {
+                *rest_s = t;
+            }
+            if (t < 5.0) {
+                ok &= !p.f.at_rest && !p.q.at_rest;
+                quat_f(&p, qf);
+                quat_q(&p, qq);
+                *tilt_f = fmax(*tilt_f, incl_err(qf, level) * RAD2DEG);
+                *tilt_q = fmax(*tilt_q, incl_err(qq, level) * RAD2DEG);
+            }
         }
     }
     return ok;
 }
 
-/* fusion.h step 4: the correction is skipped when | |a| - 1 g | exceeds acc_reject
- * (0.1 g by default).  0.5 g forward: |a| = 1.118 g, rejected, the inclination stays
- * level (below 0.01 deg; with the correction applied it would reach 2.45 deg).  The
- * control, 0.4 g forward: |a| = 1.077 g, accepted (and beyond rest_acc, so the gain
- * is kp): the error angle e to the measured direction then follows
- * de/dt = -kp sin(e), tan(e/2) = tan(e0/2) exp(-kp t), e0 = atan(0.4), and the
- * inclination after 1 s is e0 - e(1 s) = 2.031 deg (held within 2 %). */
+/* fusion.h step 4: the correction is skipped when | |a| - g_ref | exceeds acc_reject
+ * (0.1 g by default; g_ref is 1 g here).  0.5 g forward: |a| = 1.118 g, rejected, the
+ * inclination stays level (below 0.01 deg; with the correction applied it would reach 2.45
+ * deg).  The control, 0.4 g forward: |a| = 1.077 g, accepted (and beyond rest_acc of g_ref,
+ * so not rest and the gain is kp): the error angle e to the measured direction then follows
+ * de/dt = -kp sin(e), tan(e/2) = tan(e0/2) exp(-kp t), e0 = atan(0.4), and the inclination
+ * after 1 s is e0 - e(1 s) = 2.031 deg, after 4.5 s 7.800 deg (held within 2 %).  Lasting
+ * longer than FUSION_REST_LONG rest times (5 s) with a steady gyro, the acceleration is taken
+ * for gravity (fusion.h step 3): rest then follows, 5 s after the mean settled plus the rest
+ * time. */
 static void test_linear_acc_rejection(void)
 {
     fusion_config_f c;
     double tf;
     double tq;
-    double e0;
-    double want;
+    double rest;
     int ok;
     fusion_config_default_f(&c);
-    ok = run_linear_acc(0.5, &tf, &tq);
+    ok = run_linear_acc(0.5, 1.0, &tf, &tq, &rest);
     test_figure("linear acceleration 0.5 g, 1 s (rejected)",
                 "worst inclination float %.2e deg, fixed %.2e deg", tf, tq);
-    CHECK(ok, "0.5 g: status, rest before or during the acceleration");
+    CHECK(ok && rest < 0.0, "0.5 g: status, rest before or during the acceleration");
     CHECK(tf < 0.01 && tq < 0.01, "0.5 g: inclination float %g fixed %g deg (want < 0.01)", tf, tq);
-    ok = run_linear_acc(0.4, &tf, &tq);
-    e0 = atan(0.4);
-    want = (e0 - 2.0 * atan(tan(e0 / 2.0) * exp(-(double)c.kp * 1.0))) * RAD2DEG;
-    test_figure("linear acceleration 0.4 g, 1 s (accepted)",
-                "worst inclination float %.4f deg, fixed %.4f deg, analytic %.4f deg", tf, tq,
-                want);
-    CHECK(ok, "0.4 g: status, rest before or during the acceleration");
-    CHECK(fabs(tf - want) < 0.02 * want && fabs(tq - want) < 0.02 * want,
-          "0.4 g: inclination float %g fixed %g deg, want %g", tf, tq, want);
+    const double e0 = atan(0.4);
+    const double durs[] = {1.0, 4.5};
+    for (size_t i = 0; i < 2; i++) {
+        ok = run_linear_acc(0.4, durs[i], &tf, &tq, &rest);
+        const double want =
+            (e0 - 2.0 * atan(tan(e0 / 2.0) * exp(-(double)c.kp * durs[i]))) * RAD2DEG;
+        test_figure("linear acceleration 0.4 g (accepted)",
+                    "%.1f s: worst inclination float %.4f deg, fixed %.4f deg, analytic %.4f deg",
+                    durs[i], tf, tq, want);
+        CHECK(ok && rest < 0.0, "0.4 g %.1f s: status, rest before or during the acceleration",
+              durs[i]);
+        CHECK(fabs(tf - want) < 0.02 * want && fabs(tq - want) < 0.02 * want,
+              "0.4 g %.1f s: inclination float %g fixed %g deg, want %g", durs[i], tf, tq, want);
+    }
+    ok = run_linear_acc(0.4, 7.0, &tf, &tq, &rest);
+    test_figure("linear acceleration 0.4 g, 7 s", "taken for gravity, rest %.3f s after the onset",
+                rest);
+    CHECK(ok && rest >= 5.0 && rest <= 6.0, "0.4 g 7 s: rest %.3f s after the onset", rest);
 }
 
 /* ---- real data ---- */
