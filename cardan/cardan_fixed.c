@@ -1040,11 +1040,11 @@ cardan_status cardan_joint_angles_quat_q14(cardan_seq seq, const int16_t q_p[4],
     ((uint32_t)(((uint64_t)CARDAN_LOCK_THRESHOLD_Q * 683565276u + ((uint64_t)1 << 29)) >> 30))
 
 /*
- * Largest difference of the two rounded lengths of quat_angles (relative
- * error 2e-8 each, below 2^31.5) that may hide the other order of the exact
- * lengths: 256 units, four times the bound.
+ * Largest difference of the two rounded lengths of quat_angles (each within
+ * 160 units, see quat_octant; the larger one in [2^30, 2^31.5)) that may hide
+ * the other order of the exact lengths: 1024 units, three times the bound.
  */
-#define QUAT_TIE_BAND 256u
+#define QUAT_TIE_BAND 1024u
 
 /*
  * Left shift that brings m in [1, 2^31) to [2^30, 2^31) (the branches of
@@ -1080,18 +1080,220 @@ CARDAN_FIXED_QINLINE static unsigned norm_shift31(uint32_t m)
 }
 
 /*
- * atan2(y, x) in BAM32 of int32_t components (|y|, |x| < 2^31) and its
- * length in *len, as atan2_abs (0 and length 0 for the zero vector).
+ * Tables of the quaternion path's atan2 (quat_octant), 128 steps per octant.
+ * qatan_tab[k] = atan(k / 128) in 2^-34 turn (2^31 is pi/4), k = 0..128, rounded from a
+ * 50-digit reference.  516 bytes.
+ */
+static const uint32_t qatan_tab[129] = {
+    0u,          21360980u,   42719353u,   64072514u,   85417861u,   106752799u,  128074739u,
+    149381103u,  170669324u,  191936848u,  213181134u,  234399662u,  255589927u,  276749445u,
+    297875755u,  318966419u,  340019024u,  361031184u,  382000541u,  402924766u,  423801562u,
+    444628666u,  465403846u,  486124908u,  506789690u,  527396072u,  547941971u,  568425342u,
+    588844181u,  609196528u,  629480462u,  649694107u,  669835629u,  689903241u,  709895197u,
+    729809800u,  749645397u,  769400383u,  789073198u,  808662330u,  828166314u,  847583732u,
+    866913213u,  886153436u,  905303124u,  924361050u,  943326033u,  962196942u,  980972688u,
+    999652234u,  1018234587u, 1036718800u, 1055103973u, 1073389250u, 1091573821u, 1109656922u,
+    1127637829u, 1145515865u, 1163290394u, 1180960825u, 1198526605u, 1215987225u, 1233342215u,
+    1250591144u, 1267733622u, 1284769297u, 1301697852u, 1318519010u, 1335232527u, 1351838198u,
+    1368335849u, 1384725342u, 1401006571u, 1417179461u, 1433243970u, 1449200086u, 1465047826u,
+    1480787238u, 1496418395u, 1511941399u, 1527356380u, 1542663490u, 1557862909u, 1572954839u,
+    1587939507u, 1602817163u, 1617588076u, 1632252539u, 1646810863u, 1661263380u, 1675610441u,
+    1689852415u, 1703989687u, 1718022660u, 1731951753u, 1745777400u, 1759500051u, 1773120168u,
+    1786638228u, 1800054720u, 1813370146u, 1826585019u, 1839699863u, 1852715214u, 1865631615u,
+    1878449622u, 1891169797u, 1903792712u, 1916318946u, 1928749085u, 1941083724u, 1953323463u,
+    1965468907u, 1977520669u, 1989479364u, 2001345616u, 2013120049u, 2024803294u, 2036395985u,
+    2047898757u, 2059312252u, 2070637110u, 2081873977u, 2093023498u, 2104086323u, 2115063099u,
+    2125954478u, 2136761110u, 2147483648u};
+
+/* qlen_tab[k] = 2^31 * 128 / |(128, k)|, k = 0..128, rounded: the length lost by the
+ * pseudo-rotation (128, -k).  516 bytes. */
+static const uint32_t qlen_tab[129] = {
+    2147483648u, 2147418115u, 2147221552u, 2146894067u, 2146435839u, 2145847121u, 2145128233u,
+    2144279569u, 2143301592u, 2142194834u, 2140959896u, 2139597446u, 2138108220u, 2136493017u,
+    2134752703u, 2132888206u, 2130900515u, 2128790680u, 2126559810u, 2124209072u, 2121739687u,
+    2119152929u, 2116450127u, 2113632659u, 2110701950u, 2107659472u, 2104506744u, 2101245324u,
+    2097876813u, 2094402849u, 2090825106u, 2087145295u, 2083365155u, 2079486459u, 2075511006u,
+    2071440621u, 2067277153u, 2063022472u, 2058678470u, 2054247053u, 2049730145u, 2045129684u,
+    2040447617u, 2035685903u, 2030846508u, 2025931403u, 2020942565u, 2015881970u, 2010751598u,
+    2005553425u, 2000289427u, 1994961572u, 1989571825u, 1984122142u, 1978614470u, 1973050746u,
+    1967432896u, 1961762832u, 1956042452u, 1950273639u, 1944458259u, 1938598161u, 1932695176u,
+    1926751115u, 1920767767u, 1914746902u, 1908690268u, 1902599589u, 1896476567u, 1890322878u,
+    1884140175u, 1877930087u, 1871694214u, 1865434133u, 1859151393u, 1852847518u, 1846524002u,
+    1840182315u, 1833823896u, 1827450160u, 1821062491u, 1814662248u, 1808250758u, 1801829323u,
+    1795399217u, 1788961685u, 1782517943u, 1776069180u, 1769616557u, 1763161209u, 1756704241u,
+    1750246732u, 1743789732u, 1737334266u, 1730881333u, 1724431902u, 1717986918u, 1711547302u,
+    1705113945u, 1698687716u, 1692269457u, 1685859987u, 1679460098u, 1673070562u, 1666692124u,
+    1660325507u, 1653971410u, 1647630510u, 1641303463u, 1634990902u, 1628693438u, 1622411663u,
+    1616146146u, 1609897437u, 1603666066u, 1597452544u, 1591257362u, 1585080992u, 1578923890u,
+    1572786492u, 1566669216u, 1560572466u, 1554496625u, 1548442064u, 1542409134u, 1536398173u,
+    1530409503u, 1524443431u, 1518500250u};
+
+/*
+ * qrc_tab[i], for the reciprocal seed R = recip_tab[i] (2^46 / X for X in the i-th
+ * interval of [2^30, 2^31)): the high half T = round(4 R / (2 pi)), the seed of
+ * 2^48 / (2 pi X), and the low half s + 2^15, s = round(2^30 (4 R / (2 pi T) - 1)), the
+ * rounding of T relative to R (|s| <= 24305, T in [20881, 41640]), so that
+ * 2^48 / (2 pi X) = T (1 + eps + s / 2^30) to first order, eps = 1 - X R / 2^46.  1 KiB.
+ */
+static const uint32_t qrc_tab[256] = {
+    2728952480u, 2718343380u, 2707846525u, 2697422249u, 2687070633u, 2676791760u, 2666568912u,
+    2656474754u, 2646436458u, 2636470904u, 2626578177u, 2616758358u, 2606994345u, 2597303278u,
+    2587723581u, 2578216793u, 2568727414u, 2559349223u, 2550026493u, 2540738905u, 2531562322u,
+    2522441126u, 2513393033u, 2504418123u, 2495498528u, 2486596901u, 2477805787u, 2469087931u,
+    2460388272u, 2451743836u, 2443209584u, 2434748664u, 2426251164u, 2417863739u, 2409586169u,
+    2401327117u, 2393086774u, 2384956178u, 2376825553u, 2368823295u, 2360785261u, 2352892346u,
+    2344982815u, 2337163442u, 2329382396u, 2321655990u, 2313984115u, 2306366661u, 2298788082u,
+    2291244482u, 2283774791u, 2276359412u, 2268963714u, 2261622309u, 2254354959u, 2247121877u,
+    2239928639u, 2232789585u, 2225704607u, 2218673594u, 2211662718u, 2204672171u, 2197769180u,
+    2190886501u, 2184024325u, 2177216060u, 2170461596u, 2163781528u, 2157134402u, 2150475121u,
+    2143902319u, 2137350359u, 2130819433u, 2124374554u, 2117950693u, 2111548039u, 2105231004u,
+    2098881806u, 2092607380u, 2086386336u, 2080197027u, 2073997540u, 2067882886u, 2061789843u,
+    2055749908u, 2049731766u, 2043766715u, 2037801656u, 2031858638u, 2025999457u, 2020131597u,
+    2014347355u, 2008563015u, 2002800944u, 1997114067u, 1991404778u, 1985770664u, 1980136562u,
+    1974555057u, 1968996242u, 1963490006u, 1957983763u, 1952529953u, 1947099071u, 1941720604u,
+    1936342112u, 1930986795u, 1925683838u, 1920380911u, 1915130198u, 1909931590u, 1904704274u,
+    1899529118u, 1894406012u, 1889306556u, 1884207167u, 1879159773u, 1874112373u, 1869116822u,
+    1864145223u, 1859173674u, 1854253918u, 1849385847u, 1844490295u, 1839646482u, 1834829883u,
+    1830010510u, 1825269805u, 1820502102u, 1815785939u, 1811069788u, 1806405029u, 1801765074u,
+    1797151565u, 1792511644u, 1787974259u, 1783385598u, 1778873276u, 1774361003u, 1769848780u,
+    1765387657u, 1760977525u, 1756541822u, 1752157165u, 1747797813u, 1743413117u, 1739105046u,
+    1734771236u, 1730463273u, 1726230889u, 1721973647u, 1717742498u, 1713535958u, 1709355567u,
+    1705199512u, 1701069660u, 1696939803u, 1692836404u, 1688756995u, 1684653742u, 1680624597u,
+    1676622022u, 1672595959u, 1668593437u, 1664641067u, 1660715577u, 1656763078u, 1652864691u,
+    1648939296u, 1645063924u, 1641238467u, 1637390336u, 1633564751u, 1629766539u, 1625968340u,
+    1622197772u, 1618449401u, 1614728715u, 1611029952u, 1607309302u, 1603638311u, 1599967316u,
+    1596296316u, 1592674792u, 1589081382u, 1585459767u, 1581894714u, 1578322406u, 1574778396u,
+    1571213614u, 1567718883u, 1564224057u, 1560708687u, 1557242538u, 1553776422u, 1550359380u,
+    1546942297u, 1543525173u, 1540137096u, 1536768852u, 1533380849u, 1530041757u, 1526702678u,
+    1523363615u, 1520073278u, 1516782883u, 1513473389u, 1510231580u, 1506970800u, 1503710090u,
+    1500497942u, 1497285791u, 1494073636u, 1490909861u, 1487746009u, 1484612257u, 1481430280u,
+    1478314600u, 1475229139u, 1472095489u, 1469010020u, 1465955088u, 1462869639u, 1459832187u,
+    1456777409u, 1453770683u, 1450733109u, 1447774259u, 1444767531u, 1441808636u, 1438833073u,
+    1435874198u, 1432915283u, 1430003983u, 1427076342u, 1424196371u, 1421268871u, 1418404889u,
+    1415556546u, 1412676634u, 1409844135u, 1407011577u, 1404163541u, 1401378256u, 1398577619u,
+    1395777053u, 1392991574u, 1390238189u, 1387484800u, 1384731408u, 1382010429u, 1379304090u,
+    1376597676u, 1373876868u, 1371170401u, 1368496593u};
+
+/*
+ * Octant angle for the quaternion path: the angle of (den, num), 0 <= num <= den, 0 < den
+ * < 2^32, in BAM32 units [0, 2^29], and (mag not NULL) its length in the input's units
+ * (for lengths below 2^32), with 32-bit products only and no division:
+ * - den to [2^30, 2^31) (num alike; den >= 2^31 drops num's lowest bit);
+ * - k = round(128 t), t = num / den, from the seed R (|128 t - k| <= 0.504 + t / 4), the
+ *   table angle atan(k / 128), and the pseudo-rotation by (128, -k): y = 128 num - k den
+ *   (exact, |y| < 0.76 den) and x = den + k num / 128 (the floor of k (num / 64) / 2: less
+ *   than 64 units low, a relative 6e-8);
+ * - the residual atan(r) = r, r = y / (128 x) = (t - k / 128) / (1 + t k / 128), |r| <=
+ *   0.00417 (the dropped r^3 / 3 is at most 2.4e-8 rad): 1 / (2 pi x) = T (1 + eps + s)
+ *   as in qrc_tab, one first-order Newton term (the dropped eps^2 <= 3.8e-6 is at most
+ *   1.6e-8 rad, of the other sign), |y| T in 16-bit parts; within 2.6e-8 rad with the
+ *   roundings (measured 2.43e-8 over 4e7 vectors and a scan of the worst residuals);
+ * - the length x 128 / |(128, k)| (1 + r^2 / 2) (the r^4 term is a relative 4e-11), in
+ *   16-bit parts, back in the input's units (rounded): within 70 units of the normalised
+ *   x (relative 7e-8), i.e. within 160 units of the input's for lengths in [2^30, 2^32)
+ *   (measured: relative 3.4e-8, 106 units).
+ */
+CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, uint32_t *mag)
+{
+    unsigned up = 0u;   /* left shift applied */
+    unsigned down = 0u; /* right shift applied */
+    if (den >= 0x80000000u) {
+        den >>= 1;
+        num >>= 1;
+        down = 1u;
+    } else if (den < 0x40000000u) {
+        if (den < 0x20000000u) {
+            if (den < (1u << 14)) {
+                den <<= 16;
+                num <<= 16;
+                up += 16u;
+            }
+            if (den < (1u << 22)) {
+                den <<= 8;
+                num <<= 8;
+                up += 8u;
+            }
+            if (den < (1u << 26)) {
+                den <<= 4;
+                num <<= 4;
+                up += 4u;
+            }
+            if (den < (1u << 28)) {
+                den <<= 2;
+                num <<= 2;
+                up += 2u;
+            }
+            if (den < (1u << 29)) {
+                den <<= 1;
+                num <<= 1;
+                up += 1u;
+            }
+        }
+        den <<= 1;
+        num <<= 1;
+        up += 1u;
+    }
+    /* den in [2^30, 2^31), num <= den; (num / 2^15) R < 2^31.01 */
+    const uint32_t k0 = ((((num >> 15) * recip_tab[(den >> 22) & 0xFFu]) >> 23) + 1u) >> 1;
+    const uint32_t k = k0 > 128u ? 128u : k0;
+    const int32_t y = bam_from_u32((num << 7) - k * den);
+    const uint32_t x = den + ((k * (num >> 6)) >> 1); /* [2^30, 2^32) */
+    const unsigned xs = x >= 0x80000000u ? 1u : 0u;
+    const uint32_t xn = x >> xs; /* [2^30, 2^31) */
+    const uint32_t i = (xn >> 22) & 0xFFu;
+    const uint32_t rs = recip_tab[i];
+    const uint32_t tw = qrc_tab[i];
+    /* e = 2^30 (eps + s), |e| < 2^21.1: X R / 2^16 in 16-bit parts (below 1 unit) */
+    const int32_t e = bam_from_u32((0x40000000u - 0x8000u + (tw & 0xFFFFu)) - (xn >> 16) * rs -
+                                   (((xn & 0xFFFFu) * rs) >> 16));
+    /* |r| in 2^-34 turn = |y| T (1 + e / 2^30) / 2^(21 + xs): p = |y| T / 2^16 < 2^30 */
+    const uint32_t t = tw >> 16;
+    const uint32_t ya = y < 0 ? (uint32_t)0 - (uint32_t)y : (uint32_t)y;
+    const uint32_t p = (ya >> 16) * t + (((ya & 0xFFFFu) * t) >> 16);
+    const int32_t corr = asr32((int32_t)(p >> 12) * asr32(e, 9), 9);
+    const uint32_t qa = (p + (uint32_t)corr + (16u << xs)) >> (5u + xs); /* < 2^24 */
+    const uint32_t z = qatan_tab[k] + (y < 0 ? (uint32_t)0 - qa : qa);
+    const uint32_t a0 = (z + 2u) >> 2;
+    const uint32_t a = a0 > 0x20000000u ? 0x20000000u : a0;
+    if (mag != NULL) {
+        /* m0 = X g / 2^31 (X = xn, g = qlen_tab[k]) in 16-bit parts (within 3 units), then
+         * times 1 + r^2 / 2: u = qa^2 / 2^18, r^2 / 2 = u 2 pi^2 / 2^50, 5053 = 2^8 2 pi^2 */
+        const uint32_t g = qlen_tab[k];
+        const uint32_t gh = g >> 16;
+        const uint32_t xh = xn >> 16;
+        const uint32_t m0 =
+            2u * xh * gh + ((xh * (g & 0xFFFFu) + (xn & 0xFFFFu) * gh) >> 15); /* < 2^31 */
+        const uint32_t u = (qa >> 9) * (qa >> 9);
+        const uint32_t m = m0 + (((((m0 >> 16) * (u >> 15)) >> 12) * 5053u) >> 15);
+        /* the length is m 2^(xs + down - up) */
+        const unsigned ls = xs + down;
+        if (ls >= up) {
+            *mag = m << (ls - up);
+        } else {
+            const unsigned sh = up - ls;
+            *mag = (m + (1u << (sh - 1u))) >> sh;
+        }
+    }
+    return a;
+}
+
+/*
+ * atan2(y, x) in BAM32 of int32_t components (|y|, |x| < 2^31) and its length in *len
+ * (quat_octant; 0 and length 0 for the zero vector).
  */
 CARDAN_FIXED_NOINLINE static uint32_t quat_atan(int32_t y, int32_t x, uint32_t *len)
 {
     const uint32_t ay = abs32u(y);
     const uint32_t ax = abs32u(x);
     const unsigned sg = (y < 0 ? NEG_Y : 0u) | (x < 0 ? NEG_X : 0u);
-    if (ay > ax) {
-        return octant_out(atan_octant(ax, ay, len), 1, sg);
+    if ((ay | ax) == 0u) {
+        *len = 0u;
+        return 0u;
     }
-    return octant_out(atan_octant(ay, ax, len), 0, sg);
+    if (ay > ax) {
+        return octant_out(quat_octant(ax, ay, len), 1, sg);
+    }
+    return octant_out(quat_octant(ay, ax, len), 0, sg);
 }
 
 /*
@@ -1104,7 +1306,8 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_atan(int32_t y, int32_t x, uint32_t *
  * theta' - pi/2, psi = -e psi'.  The nearest lock is theta' = 0 for H2 <= H1
  * (combination 2 h+ = phi' + psi'), else theta' = pi (2 h- = phi' - psi').
  * Negating every component adds pi to h+ and h- (exactly): the same angles
- * for q and -q.
+ * for q and -q.  All three atan2 are quat_octant's (the matrix path keeps
+ * atan_octant and its relatives).
  */
 CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const int32_t v[4],
                                              cardan_angles_q *out, cardan_angles_q *alt)
@@ -1115,12 +1318,8 @@ CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const in
     const uint32_t hm = quat_atan(v[3], v[2], &len2);
     /* theta' / 2 = atan2(H2, H1) in [0, pi/2], BAM32 [0, 2^30] (H1, H2 not both 0) */
     int upper = len2 > len1;
-    uint32_t half;
-    if (upper) {
-        half = 0x40000000u - atan_octant(len1, len2, NULL);
-    } else {
-        half = atan_octant(len2, len1, NULL);
-    }
+    const uint32_t half =
+        upper ? 0x40000000u - quat_octant(len1, len2, NULL) : quat_octant(len2, len1, NULL);
     if ((upper ? len2 - len1 : len1 - len2) <= QUAT_TIE_BAND) {
         /* near theta' = pi/2 the rounded lengths may be in either order: the exact squares
          * decide (each below 2^62), a tie giving the lower lock as in the matrix path */

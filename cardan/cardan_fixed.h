@@ -6,8 +6,8 @@
  * Same convention and semantics as cardan.h (passive matrices, row-major,
  * canonical set, other set, lock flag with the determined combination,
  * tracker), in integer arithmetic only: no float or double, no libm, no
- * division in the extraction, tables below 1 KiB (the Cortex-M0 build is
- * checked by `make test`).  Results are bit-identical on every C99 target:
+ * division in the extraction, tables of at most 1 KiB each (the Cortex-M0
+ * build is checked by `make test`).  Results are bit-identical on every C99 target:
  * no right shift of a negative number, no signed overflow, no assumption on
  * the width of int (only on int32_t/int64_t being two's complement, which
  * C99 requires of the exact-width types).
@@ -58,20 +58,27 @@
  * (phi - psi') / 2 and theta' / 2 = atan2(|(x'_j, x'_k)|, |(w', x'_i)|), the
  * two lengths being the first two atan2's length outputs; phi = h+ + h-,
  * psi' = h+ - h- and the combination 2 h+ (lower lock) or 2 h- (upper lock),
- * all exact in BAM32.  Accuracy against the long-double reference of the same
- * quaternion (host_tests/test_fixed.c: 10^6 random Q14 and Q30 quaternions of
- * five scales each, near-lock families, exact locks and midpoints): theta and
- * the combination within 4e-8 rad everywhere (measured 1.7e-8 and 1.1e-8);
- * phi and psi within 2e-8 rad for Q14 inputs (scaled exactly; measured 6e-9)
- * and within 2e-8 rad + 3e-9 rad / c for Q30 inputs, whose Cardanian sums
- * above 2^31 lose up to two low bits (< 1 unit of the scaled components, at
- * most 2.6e-9 rad / c; measured 5.1e-8 at c >= 1e-2, 4.9e-10 rad / c nearer
- * the lock).  Cost (make bench-target, QEMU instruction counts on seeded Q14
- * quaternions, XYZ / ZYX / ZXZ): Cortex-M0 837 / 829 / 810 (the matrix path:
- * 1,044 / 1,048 / 1,048), Cortex-M4F 590 / 592 / 577 (699 / 696 / 691); on
- * the M0, 588 of them are the three atan2 with their reciprocals.  The Q30
- * entry on the same quaternions times 2^16: M0 862 / 856 / 840, M4F 602 /
- * 603 / 593 (components of +-1.0 or beyond take a 64-bit path).  Results are
+ * all exact in BAM32.  Its atan2 (cheaper than the matrix path's, for the
+ * Cortex-M0): tables of 128 steps per octant (atan(k/128), 128/|(128, k)|,
+ * and a reciprocal seed of 2 pi x with its rounding: 516 + 516 + 1024 bytes,
+ * beside the shared 512-byte reciprocal table), the residual |r| <= 0.0042
+ * taken as r (r^3/3 dropped) with one first-order Newton term: within 2.6e-8
+ * rad (measured 2.4e-8), lengths within a relative 7e-8 (measured 3.4e-8).
+ * Accuracy against the long-double reference of the same quaternion
+ * (host_tests/test_fixed.c: 10^6 random Q14 and Q30 quaternions of five
+ * scales each, near-lock families, exact locks and midpoints): theta and the
+ * combination within 1.5e-7 rad everywhere (two atan2 errors plus the
+ * lengths' ratio; measured 5.0e-8 and 4.6e-8); phi and psi within 1e-7 rad
+ * for Q14 inputs (scaled exactly; measured 3.8e-8) and within 1e-7 rad + 3e-9
+ * rad / c for Q30 inputs, whose Cardanian sums above 2^31 lose up to two low
+ * bits (< 1 unit of the scaled components, at most 2.6e-9 rad / c; measured
+ * 5.6e-8 at c >= 1e-2, 4.9e-10 rad / c nearer the lock).  Cost (make
+ * bench-target, QEMU instruction counts on seeded Q14 quaternions, XYZ / ZYX
+ * / ZXZ): Cortex-M0 636 / 628 / 609 (the matrix path: 1,044 / 1,048 /
+ * 1,048), Cortex-M4F 438 / 435 / 424 (699 / 696 / 691); on the M0, 410 of
+ * them are the three atan2.  The Q30 entry on the same quaternions times
+ * 2^16 (the node's call): M0 674 / 663 / 648, M4F 456 / 453 / 442
+ * (components of +-1.0 or beyond take a 64-bit path).  Results are
  * bit-identical on host and targets (make test-target).
  */
 #ifndef CARDAN_CARDAN_FIXED_H
