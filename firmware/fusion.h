@@ -19,42 +19,50 @@
  * Algorithm, per sample (timestamps from the data-ready edges):
  * 1. first sample: timestamp kept, accelerometer and gyro averaged (and
  *    their ranges kept) over the first init_samples samples; then q is the
- *    shortest rotation taking the mean specific force onto +z and, if the
- *    sensor was still (every gyro component's spread max - min below
- *    rest_gyro, every accelerometer component's below rest_acc, the mean
- *    |a| within rest_norm of 1 g, every mean gyro component within
+ *    shortest rotation taking the mean specific force onto +z.  If the
+ *    accelerometer was steady (every component's spread max - min below
+ *    rest_acc, the mean |a| within rest_norm of 1 g), the mean |a| becomes
+ *    the gravity reference g_ref (else g_ref = 1 g); if the gyro was still
+ *    too (every component's spread below rest_gyro, every mean within
  *    FUSION_BIAS_MAX), the mean gyro becomes the bias, whatever its size up
- *    to that limit, and the mean |a| the gravity reference g_ref (else
- *    g_ref = 1 g).  Until then update returns FUSION_PENDING.
+ *    to that limit.  Until then update returns FUSION_PENDING.
  * 2. dt = t - t_prev from the timestamps (jitter and missed samples give
  *    longer dt, integrated as they are); dt above max_dt_us is a gap: dt is
  *    taken as 0 for that step (counted in gaps), so neither the gyro nor the
  *    accelerometer correction moves q (the correction acts through the
  *    integration); the next step corrects as usual.
- * 3. Rest, with | |a| - g_ref | < rest_acc and | |a| - 1 g | < rest_norm
- *    (g_ref: gravity as this accelerometer measures it at rest, which
- *    zero-g offset and sensitivity errors move from 1 g by up to about
- *    0.14 g for an MPU-6050 within its datasheet tolerances; it follows |a|
- *    with time constant 0.1 s while at rest): "still" when |gyro - bias| <
- *    rest_gyro (a bias is known); "steady" when the gyro's deviation from its
- *    running mean (time constant 0.1 s) is below rest_gyro at a mean rate
- *    within FUSION_BIAS_MAX and each accelerometer component is within
- *    rest_acc of its running mean.  At rest (at_rest) after still for
+ * 3. Rest.  g_ref is gravity as this accelerometer measures it at rest:
+ *    zero-g offsets and sensitivity errors move it from 1 g, for an
+ *    MPU-6050 within its datasheet tolerances from 0.866 to 1.140 g (initial
+ *    tolerances) or 0.78 to 1.23 g (with their change over 0..70 deg C).
+ *    Rest needs |a| within rest_acc of g_ref and the running mean of a
+ *    (time constant 0.1 s) within rest_norm of 1 g in norm, and the gyro
+ *    "still", |gyro - bias| < rest_gyro (a bias is known), or "steady", its
+ *    deviation from its running mean (time constant 0.1 s) below rest_gyro
+ *    at a mean rate within FUSION_BIAS_MAX with each accelerometer component
+ *    within rest_acc of its running mean.  At rest (at_rest) after still for
  *    rest_time_us: the bias follows the gyro with rate k_bias (first-order
- *    low-pass, time constant 1/k_bias).  At rest after steady but not still
- *    for rest_time_us with no bias known, or for 10 rest_time_us (5 s by
- *    default) with one: the running mean becomes the bias (a large offset
- *    learned after a moving start, or a bias that changed).  A steady turn
- *    about the vertical below FUSION_BIAS_MAX lasting that long is
- *    indistinguishable from an offset without a magnetometer and is taken for
- *    one.  At rest the correction gain is kp_rest instead of kp.  The bias is
- *    limited to +-FUSION_BIAS_MAX per component.  Steady (as above) with
- *    | |a| - 1 g | < rest_norm but |a| not within rest_acc / 2 of g_ref for
- *    10 rest_time_us: the mean |a| becomes g_ref (the sensor was turned into
- *    an orientation where its accelerometer errors give another |a|, or
- *    started moving), and rest can follow.  A constant linear acceleration
- *    of up to about 0.5 g lasting that long (5 s) with a steady gyro is
- *    taken for gravity.
+ *    low-pass, time constant 1/k_bias), g_ref follows |a| with time constant
+ *    10 s (a drift with temperature; an acceleration that builds up while
+ *    the gyro is still ends the rest before g_ref can follow it).  At rest
+ *    after steady but not still for rest_time_us with no bias known, or for
+ *    10 rest_time_us (5 s by default) with one: the running mean becomes the
+ *    bias (a large offset learned after a moving start, or a bias that
+ *    changed).  A steady turn about the vertical below FUSION_BIAS_MAX
+ *    lasting that long, with |a| near g_ref, is indistinguishable from an
+ *    offset without a magnetometer and is taken for one.  At rest the
+ *    correction gain is kp_rest instead of kp.  The bias is limited to
+ *    +-FUSION_BIAS_MAX per component.  Re-centring: steady (and, with a
+ *    known bias, still against it) for 10 rest_time_us with the running
+ *    mean within rest_norm of 1 g but its norm not within rest_acc / 2 of
+ *    g_ref: that norm becomes g_ref (the sensor was turned into an
+ *    orientation where its accelerometer errors give another |a|, or
+ *    started moving), and rest can follow.  So a constant linear
+ *    acceleration (up to 0.75 g with rest_norm 0.25 g) lasting 5 s with a
+ *    still gyro is taken for gravity; the centripetal acceleration of a
+ *    steady turn is not (the gyro is not still against the bias).  A g_ref
+ *    taken at a start in an accelerating vehicle stays until the first rest
+ *    of 5 s.
  * 4. correction (Mahony): e = a/|a| x v, v = R(q)^T e_z the estimated up
  *    direction in the sensor frame; w = gyro - bias + kp e, the correction
  *    skipped when | |a| - g_ref | exceeds acc_reject (linear
@@ -115,8 +123,8 @@ typedef struct {
     float rest_gyro;       /* rad/s, rest: |gyro - bias| or gyro - running mean below this */
     float rest_acc;        /* g, rest: acc - running mean (each component) and
                               | |a| - g_ref | below this */
-    float rest_norm;       /* g, rest and start-up: | |a| - 1 | below this (the
-                              accelerometer's own errors) */
+    float rest_norm;       /* g, rest and start-up: the mean |a| within this of 1 g
+                              (the accelerometer's own errors) */
     float acc_reject;      /* g, no correction when | |a| - g_ref | exceeds this */
     uint32_t rest_time_us; /* rest must last this long before it is used */
     uint32_t max_dt_us;    /* longer intervals are gaps (not integrated) */
@@ -153,12 +161,12 @@ typedef struct {
                               start-up mean became the bias */
     float gyro_mean[3];    /* rad/s, running mean (time constant 0.1 s) for rest */
     float acc_mean[3];     /* g, running mean (time constant 0.1 s) for rest */
-    float g_ref;           /* g, |a| of gravity as measured: 1 until a rest, then |a| at rest */
+    float g_ref;           /* g, |a| of gravity as this accelerometer measures it (step 3) */
     uint64_t t_prev_us;    /* timestamp of the last accepted sample */
     uint32_t n;            /* samples accepted */
     uint32_t rest_us;      /* time the sensor has been still against the bias */
     uint32_t steady_us;    /* time the sensor has been steady but not still */
-    uint32_t far_us;       /* time steady with |a| plausible but away from g_ref */
+    uint32_t far_us;       /* time steady with the mean |a| plausible but away from g_ref */
     uint32_t gaps;         /* intervals above max_dt_us */
     uint8_t at_rest;       /* 1 while rest is detected */
     uint8_t bias_ok;       /* 1 once bias holds an estimate (start-up or rest) */
@@ -193,13 +201,13 @@ typedef struct {
 
 /**
  * Fills *cfg with the defaults: kp 0.1/s, kp_rest 3/s, k_bias 0.5/s,
- * rest_gyro 0.05 rad/s, rest_acc 0.05 g, rest_norm 0.15 g, acc_reject 0.1 g,
+ * rest_gyro 0.05 rad/s, rest_acc 0.05 g, rest_norm 0.25 g, acc_reject 0.1 g,
  * rest_time 0.5 s, max_dt 0.1 s, init_samples 32.  Chosen on the BROAD
  * fast-rotation trial (inclination error after the initial rest, float and
- * Q24 alike: RMS 1.61 deg, worst 4.62 deg; gyro integration alone: RMS
+ * Q24 alike: RMS 1.59 deg, worst 4.59 deg; gyro integration alone: RMS
  * 1.74, worst 4.35; kp 1/s: RMS 3.3, worst 10.1), see
  * host_tests/test_fusion.c; rest_norm covers an MPU-6050 within its
- * datasheet's zero-g and sensitivity tolerances.
+ * datasheet's zero-g and sensitivity tolerances over 0..70 deg C.
  */
 void fusion_config_default_f(fusion_config_f *cfg);
 /** Q24 default gains: the float defaults rounded to Q24. */

@@ -23,9 +23,10 @@
  * kp |e| <= 10 * 1.01 (kp <= 10 by the configuration check, e a cross
  * product of two unit vectors), so |w| <= 71; squares are formed only of
  * values below 1 (rest thresholds, checked componentwise first) or of
- * |h| = |w| dt / 2 <= 3.6 (dt <= 0.1 s), |h|^2 <= 39.  g_ref is |a| or the
- * norm of the running mean of a plausible gravity (within rest_norm <= 1 of
- * 1 g, the mean within rest_acc <= 1 per component of it), below 4.
+ * |h| = |w| dt / 2 <= 3.6 (dt <= 0.1 s), |h|^2 <= 39.  g_ref is an |a|, the
+ * norm of a running mean of a, or a convex combination of such (its follow
+ * moves it by a fraction <= 0.01 of anorm - g_ref), so 0 <= g_ref <= 32 sqrt(3)
+ * = 55.5, as |a| and the mean's norm are.
  */
 
 /* Default gains and thresholds, tuned on the BROAD fast-rotation trial
@@ -35,7 +36,7 @@
 #define FUSION_DEF_K_BIAS     0.5
 #define FUSION_DEF_REST_GYRO  0.05
 #define FUSION_DEF_REST_ACC   0.05
-#define FUSION_DEF_REST_NORM  0.15
+#define FUSION_DEF_REST_NORM  0.25
 #define FUSION_DEF_ACC_REJECT 0.1
 #define FUSION_DEF_REST_US    500000u
 #define FUSION_DEF_MAX_DT_US  100000u
@@ -43,6 +44,7 @@
 #define FUSION_MAX_DT_LIMIT   100000u /* keeps |w dt / 2|^2 within range */
 #define FUSION_REST_RATE      10.0    /* 1/s: running means for rest, time constant 0.1 s */
 #define FUSION_REST_LONG      10u     /* rest against a known bias: rest_time times this */
+#define FUSION_GREF_RATE      0.1     /* 1/s: g_ref follows |a| at rest, time constant 10 s */
 
 void FN(fusion_config_default)(CFG *cfg)
 {
@@ -111,6 +113,7 @@ static fusion_status FN(start)(ST *f, uint64_t t_us, const FX gyro[3], const FX 
     FX u[3];
     FX anorm;
     FX spread = C(0.0);
+    int acc_still;
     int still;
     int i;
     for (i = 0; i < 3; i++) {
@@ -140,19 +143,24 @@ static fusion_status FN(start)(ST *f, uint64_t t_us, const FX gyro[3], const FX 
         u[1] = C(0.0);
         u[2] = C(1.0);
     }
-    still = ABS(anorm - C(1.0)) < f->cfg.rest_norm;
+    acc_still = ABS(anorm - C(1.0)) < f->cfg.rest_norm;
+    still = 1;
     for (i = 0; i < 3; i++) {
         FX d = f->init_gyro_hi[i] - f->init_gyro_lo[i];
         spread = d > spread ? d : spread;
-        if (!(f->init_acc_hi[i] - f->init_acc_lo[i] < f->cfg.rest_acc) ||
-            ABS(f->init_gyro[i]) > C(FUSION_BIAS_MAX)) {
+        if (!(f->init_acc_hi[i] - f->init_acc_lo[i] < f->cfg.rest_acc)) {
+            acc_still = 0;
+        }
+        if (ABS(f->init_gyro[i]) > C(FUSION_BIAS_MAX)) {
             still = 0;
         }
         f->gyro_mean[i] = f->init_gyro[i];
         f->acc_mean[i] = f->init_acc[i];
     }
+    still = still && acc_still;
     FN(quat_from_up)(u, f->q);
-    f->g_ref = still ? anorm : C(1.0);
+    /* a steady accelerometer measured gravity, whatever the gyro did */
+    f->g_ref = acc_still ? anorm : C(1.0);
     if (still && spread < f->cfg.rest_gyro) {
         for (i = 0; i < 3; i++) {
             f->bias[i] = f->init_gyro[i];
@@ -195,6 +203,8 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     FX kp;
     uint64_t dt_us;
     uint64_t long_us;
+    FX um[3];
+    FX mnorm;
     int acc_ok;
     int near;
     int still;
@@ -228,7 +238,8 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     anorm = NORM3(acc, an);
     long_us = (uint64_t)f->cfg.rest_time_us * FUSION_REST_LONG;
 
-    /* Rest needs the accelerometer near 1 g and the gyro either still
+    /* Rest needs |a| near g_ref (gravity as this accelerometer measures it)
+     * and the running mean a plausible gravity, and the gyro either still
      * against a known bias (|gyro - bias| < rest_gyro, for rest_time: reacts
      * at once when a motion stops, and a slow steady turn is not rest) or
      * steady (deviation from its running mean below rest_gyro at a mean rate
@@ -251,26 +262,33 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
             steady = 0;
         }
     }
-    acc_ok = ABS(anorm - C(1.0)) < f->cfg.rest_norm;
+    /* gravity plausible: the running mean's norm (steadier than one sample)
+     * within rest_norm of 1 g; near: this sample's |a| within rest_acc of
+     * g_ref, the gravity this accelerometer measured at rest */
+    mnorm = NORM3(f->acc_mean, um);
+    acc_ok = ABS(mnorm - C(1.0)) < f->cfg.rest_norm;
     near = acc_ok && ABS(anorm - f->g_ref) < f->cfg.rest_acc;
-    still = still && near &&
-            MUL(w[0], w[0]) + MUL(w[1], w[1]) + MUL(w[2], w[2]) <
-                MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
+    still = still && MUL(w[0], w[0]) + MUL(w[1], w[1]) + MUL(w[2], w[2]) <
+                         MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
     steady = steady && MUL(dg[0], dg[0]) + MUL(dg[1], dg[1]) + MUL(dg[2], dg[2]) <
                            MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
-    /* steady with |a| a plausible gravity but not within rest_acc / 2 of g_ref
-     * (a sensor whose accelerometer errors give another |a| in this orientation)
-     * for FUSION_REST_LONG rest times: the mean |a| becomes the reference, and
-     * rest can follow.  Half the tolerance, so that |a| at the edge of near,
-     * where noise makes near come and go, is re-centred too. */
-    f->far_us = steady && acc_ok && !(ABS(anorm - f->g_ref) < MUL(C(0.5), f->cfg.rest_acc))
+    /* Re-centring: steady (and, with a known bias, still against it) with the
+     * mean |a| a plausible gravity but not within rest_acc / 2 of g_ref (a
+     * sensor whose accelerometer errors give another |a| in this orientation)
+     * for FUSION_REST_LONG rest times: the mean's norm becomes g_ref, and rest
+     * can follow.  Half the tolerance, so that |a| at the edge of near, where
+     * noise makes near come and go, is re-centred too.  A steady turn is not
+     * still against a known bias, so its centripetal acceleration is never
+     * taken for gravity. */
+    f->far_us = steady && (!f->bias_ok || still) && acc_ok &&
+                        !(ABS(mnorm - f->g_ref) < MUL(C(0.5), f->cfg.rest_acc))
                     ? FN(add_us)(f->far_us, dt_us)
                     : 0u;
     if ((uint64_t)f->far_us >= long_us) {
-        FX um[3];
-        f->g_ref = NORM3(f->acc_mean, um);
+        f->g_ref = mnorm;
         f->far_us = 0u;
     }
+    still = still && near;
     steady = steady && near;
     f->rest_us = still ? FN(add_us)(f->rest_us, dt_us) : 0u;
     f->steady_us = steady && !still ? FN(add_us)(f->steady_us, dt_us) : 0u;
@@ -300,8 +318,10 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
             f->acc_mean[i] = f->acc_mean[i] + MUL(alpha, acc[i] - f->acc_mean[i]);
         }
         if (f->at_rest) {
-            /* at rest |a| is gravity as this sensor measures it in this orientation */
-            f->g_ref = f->g_ref + MUL(alpha, anorm - f->g_ref);
+            /* at rest |a| is gravity as this sensor measures it; followed slowly
+             * (time constant 10 s: a drift with temperature), so that an
+             * acceleration building up while the gyro is still is not */
+            f->g_ref = f->g_ref + MUL(MUL(C(FUSION_GREF_RATE), dt), anorm - f->g_ref);
         }
     }
 

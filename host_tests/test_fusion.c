@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "fusion.h"
+#include "test_quat.h"
 #include "testlib.h"
 
 #define PI      3.14159265358979323846
@@ -193,7 +194,7 @@ static void test_config_errors(void)
     fusion_config_default_q(&cq);
     CHECK(cq.kp == (int32_t)lrint(c.kp * Q24) &&
               cq.acc_reject == (int32_t)lrint(c.acc_reject * Q24) &&
-              cq.rest_norm == (int32_t)lrint(c.rest_norm * Q24) && c.rest_norm == 0.15f,
+              cq.rest_norm == (int32_t)lrint(c.rest_norm * Q24) && c.rest_norm == 0.25f,
           "Q24 defaults");
     CHECK(FUSION_Q24(-0.25) == -4194304 && FUSION_Q24(1.0) == FUSION_Q24_ONE, "FUSION_Q24");
 }
@@ -515,6 +516,8 @@ typedef struct {
     double yaw_f, yaw_q;   /* heading drift from the settle time to the end, deg/s */
     double bias_f, bias_q; /* worst bias component error at the end, rad/s */
     double end_f, end_q;   /* inclination error at the end, deg */
+    double dir_f, dir_q;   /* angle of the estimated up to the direction of u + zero_g at the
+                              end (the accelerometer's own vertical), deg */
     int rest_f, rest_q;    /* at_rest at the end */
     int ok;                /* every update returned FUSION_OK after the start */
 } offset_result;
@@ -540,6 +543,7 @@ static void start_motion(double t, double q[4], double w[3])
 /* Accelerometer error of run_offset: a_measured = scale (a + zero_g), g; none by default. */
 static double acc_zero_g[3];
 static double acc_scale = 1.0;
+static double acc_noise_amp = 0.002; /* g, uniform noise of run_offset's accelerometer */
 
 static void run_offset(const double q0[4], const double off[3], int moving_start, double dur_s,
                        double settle_s, offset_result *r)
@@ -576,7 +580,7 @@ static void run_offset(const double q0[4], const double off[3], int moving_start
         acc_at_rest(qt, a);
         for (j = 0; j < 3; j++) {
             g[j] = wb[j] + off[j] + noise(&seed, 0.002);
-            a[j] = acc_scale * (a[j] + acc_zero_g[j]) + noise(&seed, 0.002);
+            a[j] = acc_scale * (a[j] + acc_zero_g[j]) + noise(&seed, acc_noise_amp);
         }
         pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
         if (p.st_f == FUSION_PENDING && p.st_q == FUSION_PENDING) {
@@ -604,6 +608,13 @@ static void run_offset(const double q0[4], const double off[3], int moving_start
             r->end_q = eq;
             r->incl_q = eq > r->incl_q ? eq : r->incl_q;
             if (k + 1u == n) {
+                double u[3];
+                acc_at_rest(qt, u);
+                for (j = 0; j < 3; j++) {
+                    u[j] += acc_zero_g[j];
+                }
+                r->dir_f = incl_to_acc(qf, u) * RAD2DEG;
+                r->dir_q = incl_to_acc(qq, u) * RAD2DEG;
                 r->yaw_f = heading_change(qs_f, qf) * RAD2DEG / (t - settle_s);
                 r->yaw_q = heading_change(qs_q, qq) * RAD2DEG / (t - settle_s);
             }
@@ -677,17 +688,67 @@ static void test_large_offsets(void)
     }
 }
 
+/* The orientation whose up direction in the sensor frame is the unit vector u: the shortest
+ * rotation taking u onto +z. */
+static void q_up(const double u[3], double q[4])
+{
+    const double n = sqrt(2.0 * (1.0 + u[2]));
+    q[0] = n / 2.0;
+    q[1] = u[1] / n;
+    q[2] = -u[0] / n;
+    q[3] = 0.0;
+}
+
+/* One accelerometer-error run (see test_accel_errors); returns 1 when every check held. */
+static int accel_case(const double q0[4], const double zg[3], double scale, int moving,
+                      const char *what, double *worst_dir, double *worst_settled)
+{
+    const double off[3] = {5 * DEG2RAD, -5 * DEG2RAD, 3 * DEG2RAD};
+    double u[3];
+    offset_result r;
+    int ok;
+    memcpy(acc_zero_g, zg, sizeof(acc_zero_g));
+    acc_scale = scale;
+    /* the accelerometer's own inclination error: angle(u, u + zero_g) */
+    acc_at_rest(q0, u);
+    double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
+    const double implied = angle_between(u, v) * RAD2DEG;
+    /* settled: 1 s after a still start; after a rocking start the 1 s motion, then
+     * FUSION_REST_LONG rest times (5 s) until |a| becomes the reference, the rest time and
+     * the convergence (3 s at kp_rest) */
+    const double settle = moving ? 10.0 : 1.0;
+    run_offset(q0, off, moving, 30.0, settle, &r);
+    const int c_rest = r.ok && r.rest_f && r.rest_q;
+    const int c_bias = r.bias_f < 1e-3 && r.bias_q < 1e-3;
+    const int c_dir = r.dir_f < 0.3 && r.dir_q < 0.3;
+    const int c_settled = r.incl_f < implied + 0.5 && r.incl_q < implied + 0.5;
+    CHECK(c_rest, "%s: ok %d, rest float %d fixed %d", what, r.ok, r.rest_f, r.rest_q);
+    CHECK(c_bias, "%s: bias error float %g fixed %g rad/s", what, r.bias_f, r.bias_q);
+    CHECK(c_dir, "%s: estimated up %.3f (fixed %.3f) deg from the accelerometer's vertical", what,
+          r.dir_f, r.dir_q);
+    CHECK(c_settled,
+          "%s: worst inclination after %.0f s float %.3f fixed %.3f deg, the accelerometer's %.3f",
+          what, settle, r.incl_f, r.incl_q, implied);
+    ok = c_rest && c_bias && c_dir && c_settled;
+    *worst_dir = fmax(*worst_dir, fmax(r.dir_f, r.dir_q));
+    *worst_settled = fmax(*worst_settled, fmax(r.incl_f, r.incl_q) - implied);
+    return ok;
+}
+
 /*
  * An MPU-6050's accelerometer within its datasheet tolerances (PS-MPU-6000A 6.2: zero-g
- * initial calibration tolerance +-50 mg on x and y, +-80 mg on z; sensitivity +-3 %) measures
- * |a| between about 0.89 and 1.14 g at rest, depending on the part and the orientation.  At
- * the worst corners (+-50, 50, +-80 mg, x 0.97 and 1.03), three orientations, still and rocking
- * starts, gyro offsets of 5, -5, 3 deg/s: the sensor is found at rest, the gyro bias is
- * learned, and the inclination ends where the accelerometer puts it (the angle between the
- * true vertical and the direction of u + zero_g, which no filter without an accelerometer
- * calibration can remove) within 0.3 deg.  Before the rest test took the gravity the sensor
- * measures at rest (g_ref) rather than 1 g, none of the 48 cases but 5 found rest, and the
- * inclination errors reached 66 to 172 deg.
+ * initial calibration tolerance +-50 mg on x and y, +-80 mg on z; sensitivity +-3 %; noise
+ * 400 ug/sqrt(Hz), about 3.3 mg rms at the 42 Hz filter, here +-6 mg uniform, 3.5 mg rms)
+ * measures |a| from 0.866 to 1.140 g at rest, depending on the part and the orientation.  At
+ * all 16 sign corners, x 0.97 and 1.03, in four orientations (level, 60 deg mixed, upside
+ * down, and gravity along the zero-g offset, where |a| is largest), still and rocking starts,
+ * gyro offsets of 5, -5, 3 deg/s: the sensor is found at rest, the gyro bias is learned, and
+ * at the end the estimated up direction is the accelerometer's own (the direction of u +
+ * zero_g, which no filter without an accelerometer calibration can tell from the vertical)
+ * within 0.3 deg.  So also at the corners that 0-70 deg C add (zero-g +-35/+-60 mg more,
+ * sensitivity 0.02 %/K more: |a| up to 1.23 g, within rest_norm 0.25).  Before the rest test
+ * took the gravity the sensor measures at rest (g_ref) rather than 1 g, most of these found no
+ * rest and the inclination went 66 to 172 deg wrong.
  */
 static void test_accel_errors(void)
 {
@@ -696,64 +757,302 @@ static void test_accel_errors(void)
         {0.8660254037844387, 0, 0.3535533905932738, -0.3535533905932738}, /* 60 deg, mixed */
         {0, 1, 0, 0},                                                     /* upside down */
     };
-    const double off[3] = {5 * DEG2RAD, -5 * DEG2RAD, 3 * DEG2RAD};
-    double worst_end = 0.0;
+    double worst_dir = 0.0;
     double worst_settled = 0.0;
     int cases = 0;
+    int passed = 0;
+    char what[96];
+    const double amp = acc_noise_amp;
+    acc_noise_amp = 0.006;
     for (int moving = 0; moving < 2; moving++) {
-        for (size_t m = 0; m < sizeof(tilts) / sizeof(tilts[0]); m++) {
-            for (int corner = 0; corner < 8; corner++) {
-                const int sx = (corner & 1) ? 1 : -1;
-                const int sz = (corner & 2) ? 1 : -1;
-                const int sc = (corner & 4) ? 1 : -1;
-                double u[3];
-                double v[3];
-                offset_result r;
-                acc_zero_g[0] = 0.05 * sx;
-                acc_zero_g[1] = 0.05;
-                acc_zero_g[2] = 0.08 * sz;
-                acc_scale = 1.0 + 0.03 * sc;
-                /* the accelerometer's own inclination error: angle(u, u + zero_g) */
-                acc_at_rest(tilts[m], u);
-                for (int j = 0; j < 3; j++) {
-                    v[j] = u[j] + acc_zero_g[j];
+        for (int corner = 0; corner < 16; corner++) {
+            const double zg[3] = {(corner & 1) ? 0.05 : -0.05, (corner & 2) ? 0.05 : -0.05,
+                                  (corner & 4) ? 0.08 : -0.08};
+            const double scale = (corner & 8) ? 1.03 : 0.97;
+            for (int m = 0; m < 4; m++) {
+                double q0[4];
+                if (m == 3) {
+                    /* gravity along the zero-g offset for the larger scale (|a| largest,
+                     * 1.140 g), against it for the smaller (|a| smallest, 0.866 g) */
+                    const double n = sqrt(zg[0] * zg[0] + zg[1] * zg[1] + zg[2] * zg[2]);
+                    const double sgn = (corner & 8) ? 1.0 : -1.0;
+                    const double ud[3] = {sgn * zg[0] / n, sgn * zg[1] / n, sgn * zg[2] / n};
+                    q_up(ud, q0);
+                } else {
+                    memcpy(q0, tilts[m], sizeof(q0));
                 }
-                const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                                      u[0] * v[1] - u[1] * v[0]};
-                const double implied = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
-                                             u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) *
-                                       RAD2DEG;
-                /* settled: 1 s after a still start; after a rocking start the 1 s motion,
-                 * then FUSION_REST_LONG rest times (5 s) until |a| becomes the reference,
-                 * the rest time and the convergence (3 s at kp_rest) */
-                const double settle = moving ? 10.0 : 1.0;
-                run_offset(tilts[m], off, moving, 30.0, settle, &r);
+                snprintf(what, sizeof(what), "%s corner %d orientation %d",
+                         moving ? "rocking" : "still", corner, m);
                 cases++;
-                CHECK(r.ok && r.rest_f && r.rest_q,
-                      "%s tilt %zu corner %d: ok %d, rest float %d fixed %d",
-                      moving ? "rocking" : "still", m, corner, r.ok, r.rest_f, r.rest_q);
-                CHECK(r.bias_f < 1e-3 && r.bias_q < 1e-3,
-                      "%s tilt %zu corner %d: bias error float %g fixed %g rad/s",
-                      moving ? "rocking" : "still", m, corner, r.bias_f, r.bias_q);
-                CHECK(fabs(r.end_f - implied) < 0.3 && fabs(r.end_q - implied) < 0.3,
-                      "%s tilt %zu corner %d: inclination at the end float %.3f fixed %.3f deg, "
-                      "the accelerometer's %.3f",
-                      moving ? "rocking" : "still", m, corner, r.end_f, r.end_q, implied);
-                CHECK(r.incl_f < implied + 0.5 && r.incl_q < implied + 0.5,
-                      "%s tilt %zu corner %d: worst inclination after %.0f s float %.3f fixed "
-                      "%.3f deg, the accelerometer's %.3f",
-                      moving ? "rocking" : "still", m, corner, settle, r.incl_f, r.incl_q, implied);
-                worst_end = fmax(worst_end, fmax(fabs(r.end_f - implied), fabs(r.end_q - implied)));
-                worst_settled = fmax(worst_settled, fmax(r.incl_f, r.incl_q) - implied);
+                passed += accel_case(q0, zg, scale, moving, what, &worst_dir, &worst_settled);
             }
         }
     }
+    /* 0-70 deg C: zero-g +-85/+-140 mg, sensitivity +-3.9 %, gravity along the offset */
+    for (int sgn = -1; sgn <= 1; sgn += 2) {
+        const double zg[3] = {0.085, -0.085, 0.14};
+        const double n = sqrt(zg[0] * zg[0] + zg[1] * zg[1] + zg[2] * zg[2]);
+        const double ud[3] = {sgn * zg[0] / n, sgn * zg[1] / n, sgn * zg[2] / n};
+        double q0[4];
+        q_up(ud, q0);
+        snprintf(what, sizeof(what), "temperature corner, |a| %s", sgn > 0 ? "1.23" : "0.78");
+        cases++;
+        passed += accel_case(q0, zg, sgn > 0 ? 1.039 : 0.961, 1, what, &worst_dir, &worst_settled);
+    }
     acc_zero_g[0] = acc_zero_g[1] = acc_zero_g[2] = 0.0;
     acc_scale = 1.0;
+    acc_noise_amp = amp;
     test_figure("accelerometer at its datasheet tolerances",
-                "%d cases: rest and bias found in all; inclination at the end within %.3f deg "
-                "of the accelerometer's own, settled within %.3f deg above it",
-                cases, worst_end, worst_settled);
+                "%d of %d cases: rest and bias found; estimated up within %.3f deg of the "
+                "accelerometer's own vertical at the end, inclination settled within %.3f deg "
+                "above the accelerometer's own error",
+                passed, cases, worst_dir, worst_settled);
+}
+
+/*
+ * A vehicle's acceleration that builds up smoothly while the gyro is still (level, a still
+ * start, then a forward acceleration ramped from 0 to A over r s, held, and ramped down): rest
+ * must end once |a| is rest_acc away from the gravity measured at rest, so g_ref must not
+ * follow the acceleration (it follows |a| at rest with a 10 s time constant; a fast follow took
+ * 0.4 g for gravity at once).  Each lasts less than the 5 s after which a steady
+ * acceleration is taken for gravity (test_linear_acc_rejection).  Checked on every sample: no rest
+ * while | |a| - 1 | >= 0.06 g, g_ref within rest_acc (0.05 g) of 1 (an acceleration small enough to
+ * be rest moves it by less), and rest again 1.5 s after the end.
+ */
+static void test_ramped_acceleration(void)
+{
+    /* A (g), ramp (s), hold (s): each away from g_ref by more than rest_acc / 2 for less than
+     * 5 s in all */
+    static const double cases[][3] = {
+        {0.4, 0.2, 4.0}, {0.4, 0.5, 4.0}, {0.5, 2.0, 2.0}, {0.3, 5.0, 1.0}};
+    const double bias[3] = {0.01, -0.02, 0.005};
+    for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); c++) {
+        const double amax = cases[c][0];
+        const double ramp = cases[c][1];
+        const double hold = cases[c][2];
+        fusion_config_f cfg;
+        pair p;
+        int bad_rest = 0;
+        double gref_dev = 0.0;
+        int rest_after = 1;
+        fusion_config_default_f(&cfg);
+        pair_init(&p, &cfg);
+        /* 2 s still, ramp up from 2 s, hold, ramp down, 3 s still */
+        const double t_end = 2.0 + hold + 2.0 * ramp;
+        for (uint32_t k = 0; k < (uint32_t)((t_end + 3.0) * 200.0); k++) {
+            const double t = k / 200.0;
+            double ax = 0.0;
+            if (t >= 2.0 && t < 2.0 + ramp) {
+                ax = amax * (t - 2.0) / ramp;
+            } else if (t >= 2.0 + ramp && t < 2.0 + ramp + hold) {
+                ax = amax;
+            } else if (t >= 2.0 + ramp + hold && t < t_end) {
+                ax = amax * (t_end - t) / ramp;
+            }
+            const double a[3] = {ax, 0, 1};
+            pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
+            if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+                continue;
+            }
+            if (fabs(sqrt(1.0 + ax * ax) - 1.0) >= 0.06 && (p.f.at_rest || p.q.at_rest)) {
+                bad_rest++;
+            }
+            gref_dev = fmax(gref_dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+            if (t >= t_end + 1.5 && !(p.f.at_rest && p.q.at_rest)) {
+                rest_after = 0;
+            }
+        }
+        test_figure(
+            "ramped acceleration",
+            "%.1f g, ramps of %.1f s: %d samples at rest beyond 0.06 g, g_ref within %.4f g "
+            "of 1",
+            amax, ramp, bad_rest, gref_dev);
+        CHECK(bad_rest == 0, "%.1f g over %.1f s: %d samples taken for rest", amax, ramp, bad_rest);
+        CHECK(gref_dev < 0.05, "%.1f g over %.1f s: g_ref moved %.4f g", amax, ramp, gref_dev);
+        CHECK(rest_after, "%.1f g over %.1f s: no rest 1.5 s after the end", amax, ramp);
+    }
+}
+
+/*
+ * A steady turn with its centripetal acceleration (a motorway loop: 0.3 rad/s, 0.46 g toward
+ * the centre, 15 s, then straight on): the turn rate is steady within FUSION_BIAS_MAX and the
+ * accelerometer steady too, but the gyro is not still against the bias learned at the start,
+ * so g_ref is not re-centred on the turn's |a| and the turn rate is not taken for a gyro
+ * offset (it was, after 10 s, when the re-centring only asked for steadiness).
+ */
+static void test_steady_curve(void)
+{
+    const double bias[3] = {0.01, -0.02, 0.005};
+    fusion_config_f cfg;
+    pair p;
+    double bias_err = 0.0;
+    double gref_dev = 0.0;
+    int rest_in_turn = 0;
+    fusion_config_default_f(&cfg);
+    pair_init(&p, &cfg);
+    for (uint32_t k = 0; k < 200u * 27u; k++) {
+        const double t = k / 200.0;
+        const int turn = t >= 2.0 && t < 17.0;
+        const double g[3] = {bias[0], bias[1], bias[2] + (turn ? 0.3 : 0.0)};
+        const double a[3] = {turn ? 0.46 : 0.0, 0, 1};
+        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+            continue;
+        }
+        rest_in_turn += turn && (p.f.at_rest || p.q.at_rest);
+        for (int j = 0; j < 3; j++) {
+            bias_err = fmax(bias_err,
+                            fmax(fabs(p.f.bias[j] - bias[j]), fabs(p.q.bias[j] / Q24 - bias[j])));
+        }
+        gref_dev = fmax(gref_dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+    }
+    test_figure("steady curve 0.3 rad/s, 0.46 g, 15 s",
+                "%d samples at rest in the turn, bias error at most %.2e rad/s, g_ref within "
+                "%.4f g of 1",
+                rest_in_turn, bias_err, gref_dev);
+    CHECK(rest_in_turn == 0, "%d samples at rest in the turn", rest_in_turn);
+    CHECK(bias_err < 1e-3, "bias error %g rad/s", bias_err);
+    CHECK(gref_dev < 0.01, "g_ref moved %.4f g", gref_dev);
+}
+
+/*
+ * g_ref follows a slow change of |a| at rest (the zero-g offset drifting with temperature:
+ * +0.06 g on z over 60 s, level, at rest): within 0.015 g of |a| over the last 10 s (the
+ * follow's lag is 10 s x 0.001 g/s = 0.01 g; without it only the 5 s re-centring would move
+ * g_ref, lagging by up to 0.03 g), and rest holds throughout.
+ */
+static void test_gref_follows_drift(void)
+{
+    const double bias[3] = {0.01, -0.02, 0.005};
+    fusion_config_f cfg;
+    pair p;
+    double dev = 0.0;
+    int not_rest = 0;
+    fusion_config_default_f(&cfg);
+    pair_init(&p, &cfg);
+    for (uint32_t k = 0; k < 200u * 62u; k++) {
+        const double t = k / 200.0;
+        const double drift = t < 2.0 ? 0.0 : 0.06 * (t - 2.0) / 60.0;
+        const double a[3] = {0, 0, 1.0 + drift};
+        pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
+        if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+            continue;
+        }
+        if (t >= 1.0) {
+            not_rest += !p.f.at_rest || !p.q.at_rest;
+        }
+        if (t >= 52.0) {
+            dev = fmax(dev, fmax(fabs(p.f.g_ref - a[2]), fabs(p.q.g_ref / Q24 - a[2])));
+        }
+    }
+    test_figure("g_ref follows a drift of 0.06 g in 60 s",
+                "within %.4f g over the last 10 s, %d samples not at rest", dev, not_rest);
+    CHECK(dev < 0.015, "g_ref %.4f g from |a|", dev);
+    CHECK(not_rest == 0, "%d samples not at rest", not_rest);
+}
+
+/*
+ * At the datasheet corner where |a| is largest (zero-g 50, -50, 80 mg, x 1.03: 1.140 g with
+ * gravity along the offset) with the datasheet's noise (3.3 mg rms, bell-shaped) at
+ * 1 kHz: turned over from the opposite orientation (|a| 0.922 g, learned at the start), the
+ * sensor is re-centred on its new |a| within 7 s and at rest from then on, and its up
+ * direction is the accelerometer's own within 0.3 deg.  Also with rest_norm 0.15 g, where
+ * |a| is 0.01 g inside it: plausibility is judged on the running mean, so single noisy samples
+ * beyond rest_norm do not reset the 5 s count (judged on single samples they kept it from
+ * ever completing).
+ */
+static void run_turned_over(float rest_norm)
+{
+    const double zg[3] = {0.05, -0.05, 0.08};
+    const double n = sqrt(zg[0] * zg[0] + zg[1] * zg[1] + zg[2] * zg[2]);
+    const double ud[3] = {zg[0] / n, zg[1] / n, zg[2] / n};
+    const double bias[3] = {0.01, -0.02, 0.005};
+    double q_down[4];
+    double q_up_[4];
+    double axis[3];
+    fusion_config_f cfg;
+    pair p;
+    unsigned seed = 99u;
+    double t_centred = -1.0;
+    int not_rest = 0;
+    const double ud_neg[3] = {-ud[0], -ud[1], -ud[2]};
+    q_up(ud_neg, q_down);
+    q_up(ud, q_up_);
+    /* the turn: 1 s at a constant rate about a horizontal axis of q_down taking it to q_up
+     * (sensor frame: axis perpendicular to ud, half a turn) */
+    axis[0] = ud[1];
+    axis[1] = -ud[0];
+    axis[2] = 0.0;
+    {
+        const double an = sqrt(axis[0] * axis[0] + axis[1] * axis[1]);
+        axis[0] /= an;
+        axis[1] /= an;
+    }
+    fusion_config_default_f(&cfg);
+    cfg.rest_norm = rest_norm;
+    pair_init(&p, &cfg);
+    for (uint32_t k = 0; k < 1000u * 30u; k++) {
+        const double t = k / 1000.0;
+        double qt[4];
+        double w[3] = {0, 0, 0};
+        if (t < 3.0) {
+            memcpy(qt, q_down, sizeof(qt));
+        } else if (t < 4.0) {
+            const double ang = PI * (t - 3.0);
+            const double dq[4] = {cos(ang / 2), sin(ang / 2) * axis[0], sin(ang / 2) * axis[1],
+                                  0.0};
+            test_quat_mul(q_down, dq, qt);
+            for (int j = 0; j < 3; j++) {
+                w[j] = PI * axis[j];
+            }
+        } else {
+            const double dq[4] = {0.0, axis[0], axis[1], 0.0};
+            test_quat_mul(q_down, dq, qt);
+        }
+        double u[3];
+        double g[3];
+        double a[3];
+        acc_at_rest(qt, u);
+        for (int j = 0; j < 3; j++) {
+            g[j] = w[j] + bias[j] + noise(&seed, 0.002);
+            /* 3.3 mg rms, bell-shaped: the sum of three uniforms of +-3.3 mg */
+            a[j] = 1.03 * (u[j] + zg[j]) + noise(&seed, 0.0033) + noise(&seed, 0.0033) +
+                   noise(&seed, 0.0033);
+        }
+        pair_update(&p, 1000000u + 1000u * (uint64_t)k, g, a);
+        if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+            continue;
+        }
+        if (t >= 4.0 && t_centred < 0.0 && fabs(p.f.g_ref - 1.03 * 1.0 * (1.0 + n)) < 0.01 &&
+            fabs(p.q.g_ref / Q24 - 1.03 * (1.0 + n)) < 0.01) {
+            t_centred = t - 4.0;
+        }
+        if (t_centred >= 0.0 && t >= 4.0 + t_centred + 1.0) {
+            not_rest += !p.f.at_rest || !p.q.at_rest;
+        }
+        if (k + 1u == 1000u * 30u) {
+            double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
+            double qf[4];
+            double qq[4];
+            quat_f(&p, qf);
+            quat_q(&p, qq);
+            const double df = incl_to_acc(qf, v) * RAD2DEG;
+            const double dq = incl_to_acc(qq, v) * RAD2DEG;
+            test_figure("turned over at the |a| corner, 1 kHz, datasheet noise",
+                        "rest_norm %.2f g: re-centred %.2f s after the turn, %d samples not at "
+                        "rest after, up %.3f deg (fixed %.3f) from the accelerometer's vertical",
+                        (double)rest_norm, t_centred, not_rest, df, dq);
+            CHECK(df < 0.3 && dq < 0.3, "up %.3f / %.3f deg from the accelerometer's", df, dq);
+        }
+    }
+    CHECK(t_centred >= 0.0 && t_centred <= 7.0, "re-centred %.2f s after the turn", t_centred);
+    CHECK(not_rest <= 1000, "%d samples not at rest after the re-centring", not_rest);
+}
+
+static void test_turned_over_noisy(void)
+{
+    run_turned_over(0.25f); /* the default */
+    run_turned_over(0.15f); /* |a| 1.140 g 0.01 g inside rest_norm: the noise crosses it */
 }
 
 /* The reviewer's case: level, at rest, 5 deg/s offset on x.  Before the rest
@@ -809,9 +1108,10 @@ static void test_start_bias_criterion(void)
         {{0.69, -0.69, 0.69}, 0.0, {0, 0, 1}, 0.0, 1, "0.69 rad/s"},
         {{0.0, 0.0, 0.71}, 0.0, {0, 0, 1}, 0.0, 0, "0.71 rad/s beyond FUSION_BIAS_MAX"},
         {{0.1, 0, 0}, 0.03, {0, 0, 1}, 0.0, 0, "spread 0.06 rad/s"},
-        {{0.1, 0, 0}, 0.0, {0, 0, 1.16}, 0.0, 0, "1.16 g, beyond rest_norm"},
-        {{0.1, 0, 0}, 0.0, {0, 0, 0.84}, 0.0, 0, "0.84 g, beyond rest_norm"},
-        {{0.1, 0, 0}, 0.0, {0, 0, 1.14}, 0.0, 1, "1.14 g (accelerometer errors)"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 1.26}, 0.0, 0, "1.26 g, beyond rest_norm"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 0.74}, 0.0, 0, "0.74 g, beyond rest_norm"},
+        {{0.1, 0, 0}, 0.0, {0, 0, 1.24}, 0.0, 1, "1.24 g (accelerometer errors)"},
+        {{0.1, 0, 0}, 0.03, {0, 0, 1.2}, 0.0, 0, "spread 0.06 rad/s at 1.2 g"},
         {{0.1, 0, 0}, 0.0, {0, 0.5, 0.866}, 0.03, 0, "acc spread 0.06 g"},
         {{0.1, 0, 0}, 0.0, {0, 0.5, 0.866}, 0.02, 1, "acc spread 0.04 g, tilted"},
     };
@@ -841,6 +1141,17 @@ static void test_start_bias_criterion(void)
                   (p.q.init_gyro_max < FUSION_Q24(0.05)) == cases[k].taken,
               "%s: init_gyro_max float %g fixed %g", cases[k].what, (double)p.f.init_gyro_max,
               p.q.init_gyro_max / Q24);
+        /* g_ref: the mean |a| when the accelerometer was steady within rest_norm of 1 g,
+         * whatever the gyro did; else 1 g */
+        {
+            const double an = sqrt(cases[k].a[0] * cases[k].a[0] + cases[k].a[1] * cases[k].a[1] +
+                                   cases[k].a[2] * cases[k].a[2]);
+            const int acc_still = fabs(an - 1.0) < 0.25 && 2.0 * cases[k].a_alt < 0.05;
+            const double want = acc_still ? an : 1.0;
+            CHECK(fabs(p.f.g_ref - want) < 1e-5 && fabs(p.q.g_ref / Q24 - want) < 1e-5,
+                  "%s: g_ref float %g fixed %g, want %g", cases[k].what, (double)p.f.g_ref,
+                  p.q.g_ref / Q24, want);
+        }
         if (cases[k].taken) {
             CHECK(fabs(p.f.bias[2] - cases[k].g[2]) < 1e-6 &&
                       fabs(p.q.bias[2] / Q24 - cases[k].g[2]) < 1e-6,
@@ -1432,6 +1743,8 @@ static const test_case cases[] = {
     TEST(test_bias_at_rest),           TEST(test_gap),
     TEST(test_gap_correction),         TEST(test_tilt_recovery),
     TEST(test_large_offsets),          TEST(test_accel_errors),
+    TEST(test_ramped_acceleration),    TEST(test_steady_curve),
+    TEST(test_gref_follows_drift),     TEST(test_turned_over_noisy),
     TEST(test_offset_5dps_regression), TEST(test_start_bias_criterion),
     TEST(test_motion_not_rest),        TEST(test_offset_change),
     TEST(test_bias_clamp_ramp),        TEST(test_linear_acc_rejection),
