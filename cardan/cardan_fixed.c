@@ -127,7 +127,7 @@ static uint64_t abs64(int64_t v)
  * Reciprocals of X in [2^30, 2^31), indexed by k = X / 2^22 - 256 (also the seeds of
  * recip62, for n = 2 X):
  * recip_tab[k] = round(2^46 / Xm), Xm = (k + 1/2) 2^22 + 2^30 the middle of the
- * interval; relative error at most 1/513 before the Newton step.  512 bytes.
+ * interval; relative error at most 1/512 (at X = 2^30) before the Newton step.  512 bytes.
  */
 static const uint16_t recip_tab[256] = {
     65408u, 65154u, 64902u, 64652u, 64404u, 64158u, 63913u, 63671u, 63430u, 63191u, 62954u, 62719u,
@@ -1187,7 +1187,7 @@ static const uint32_t qrc_tab[256] = {
  *   0.00417 (the dropped r^3 / 3 is at most 2.4e-8 rad): 1 / (2 pi x) = T (1 + eps + s)
  *   as in qrc_tab, one first-order Newton term (the dropped eps^2 <= 3.8e-6 is at most
  *   1.6e-8 rad, of the other sign), |y| T in 16-bit parts; within 2.6e-8 rad with the
- *   roundings (measured 2.43e-8 over 4e7 vectors and a scan of the worst residuals);
+ *   roundings (measured 2.48e-8 over 1.2e8 vectors and a scan of the worst residuals);
  * - the length x 128 / |(128, k)| (1 + r^2 / 2) (the r^4 term is a relative 4e-11), in
  *   16-bit parts, back in the input's units (rounded): within 70 units of the normalised
  *   x (relative 7e-8), i.e. within 160 units of the input's for lengths in [2^30, 2^32)
@@ -1235,7 +1235,7 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
     }
     /* den in [2^30, 2^31), num <= den; (num / 2^15) R < 2^31.01 */
     const uint32_t k0 = ((((num >> 15) * recip_tab[(den >> 22) & 0xFFu]) >> 23) + 1u) >> 1;
-    const uint32_t k = k0 > 128u ? 128u : k0;
+    const uint32_t k = k0 > 128u ? 128u : k0; /* defensive: k0 <= round(128.25) = 128 */
     const int32_t y = bam_from_u32((num << 7) - k * den);
     const uint32_t x = den + ((k * (num >> 6)) >> 1); /* [2^30, 2^32) */
     const unsigned xs = x >= 0x80000000u ? 1u : 0u;
@@ -1254,7 +1254,7 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
     const uint32_t qa = (p + (uint32_t)corr + (16u << xs)) >> (5u + xs); /* < 2^24 */
     const uint32_t z = qatan_tab[k] + (y < 0 ? (uint32_t)0 - qa : qa);
     const uint32_t a0 = (z + 2u) >> 2;
-    const uint32_t a = a0 > 0x20000000u ? 0x20000000u : a0;
+    const uint32_t a = a0 > 0x20000000u ? 0x20000000u : a0; /* defensive: never above pi/4 */
     if (mag != NULL) {
         /* m0 = X g / 2^31 (X = xn, g = qlen_tab[k]) in 16-bit parts (within 3 units), then
          * times 1 + r^2 / 2: u = qa^2 / 2^18, r^2 / 2 = u 2 pi^2 / 2^50, 5053 = 2^8 2 pi^2 */
@@ -1275,6 +1275,20 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
         }
     }
     return a;
+}
+
+uint32_t cardan_fixed_test_octant(uint32_t num, uint32_t den, uint32_t *mag)
+{
+    return quat_octant(num, den, mag);
+}
+
+void cardan_fixed_test_tables(const uint32_t **qatan, const uint32_t **qlen, const uint32_t **qrc,
+                              const uint16_t **recip)
+{
+    *qatan = qatan_tab;
+    *qlen = qlen_tab;
+    *qrc = qrc_tab;
+    *recip = recip_tab;
 }
 
 /*

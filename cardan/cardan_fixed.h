@@ -63,12 +63,15 @@
  * and a reciprocal seed of 2 pi x with its rounding: 516 + 516 + 1024 bytes,
  * beside the shared 512-byte reciprocal table), the residual |r| <= 0.0042
  * taken as r (r^3/3 dropped) with one first-order Newton term: within 2.6e-8
- * rad (measured 2.4e-8), lengths within a relative 7e-8 (measured 3.4e-8).
+ * rad (measured 2.5e-8), lengths within a relative 7e-8 (measured 3.4e-8);
+ * test_fixed checks the kernel against these bounds and every table entry
+ * against its formula.
  * Accuracy against the long-double reference of the same quaternion
  * (host_tests/test_fixed.c: 10^6 random Q14 and Q30 quaternions of five
- * scales each, near-lock families, exact locks and midpoints): theta and the
- * combination within 1.5e-7 rad everywhere (two atan2 errors plus the
- * lengths' ratio; measured 5.0e-8 and 4.6e-8); phi and psi within 1e-7 rad
+ * scales each, near-lock families, exact locks and midpoints): theta within
+ * 2e-7 rad everywhere (twice an atan2 error plus the lengths' ratio, 2 (2.6e-8
+ * + 7e-8); measured 5.0e-8) and the combination within 1.5e-7 (twice an
+ * atan2 error; measured 4.6e-8); phi and psi within 1e-7 rad
  * for Q14 inputs (scaled exactly; measured 3.8e-8) and within 1e-7 rad + 3e-9
  * rad / c for Q30 inputs, whose Cardanian sums above 2^31 lose up to two low
  * bits (< 1 unit of the scaled components, at most 2.6e-9 rad / c; measured

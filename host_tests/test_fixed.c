@@ -18,6 +18,7 @@
 #include "cardan.h"
 #include "cardan_fixed.h"
 #include "cardan_fixed_host.h"
+#include "cardan_internal.h"
 #include "reference.h"
 #include "testlib.h"
 
@@ -283,10 +284,14 @@ static double doc_combo(ld c)
 
 /*
  * The documented accuracy of cardan_angles_from_quat_q14/_q30 (cardan_fixed.h):
- * theta and the combination within QDOC_T, phi and psi within QDOC_A (Q14) or
- * QDOC_A + QDOC_B / c (Q30).
+ * theta within QDOC_T, the combination within QDOC_C, phi and psi within QDOC_A
+ * (Q14) or QDOC_A + QDOC_B / c (Q30); its atan2 kernel within QDOC_K rad, its
+ * lengths within a relative QDOC_L.
  */
-#define QDOC_T 1.5e-7
+#define QDOC_T 2e-7
+#define QDOC_C 1.5e-7
+#define QDOC_K 2.6e-8
+#define QDOC_L 7e-8
 #define QDOC_A 1e-7
 #define QDOC_B 3e-9
 /* Lock-distance band around the threshold in which the two paths may disagree on the flag. */
@@ -841,7 +846,7 @@ static void test_joints(void)
     /* P = identity: the joint angles are D's own (the joint path extracts
      * from the scaled product quaternion: equal within the sum of both paths'
      * documented bounds, theta QDOC_T + DOC_A, phi and psi QDOC_A + DOC_A +
-     * (QDOC_B + DOC_B) / c, here c = |cos theta| = 0.978: 123 and 92 BAM32
+     * (QDOC_B + DOC_B) / c, here c = |cos theta| = 0.978: 157 and 92 BAM32
      * units) */
     const int16_t one[4] = {CARDAN_Q14_ONE, 0, 0, 0};
     const int16_t d[4] = {9000, -7000, 5000, 8000};
@@ -1166,9 +1171,9 @@ static void check_quat(int s, const ld g[4], int q30, cardan_status st, const ca
     e->combo = fmax(e->combo, dc);
     CHECK(dt <= BOUND && dc <= BOUND, "%s %s: theta err %.3g combo err %.3g (c %.3Lg)", what,
           seq_names[s], dt, dc, c);
-    CHECK(dt <= QDOC_T && dc <= QDOC_T,
-          "%s %s: theta err %.3g combo err %.3g above the documented %g (c %.3Lg)", what,
-          seq_names[s], dt, dc, QDOC_T, c);
+    CHECK(dt <= QDOC_T && dc <= QDOC_C,
+          "%s %s: theta err %.3g combo err %.3g above the documented %g / %g (c %.3Lg)", what,
+          seq_names[s], dt, dc, QDOC_T, QDOC_C, c);
     /* the lock kind is the nearest lock's, the combination holds exactly */
     const cardan_lock kind = sigma > 0 ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
     const uint32_t sum =
@@ -1189,7 +1194,7 @@ static void check_quat(int s, const ld g[4], int q30, cardan_status st, const ca
     /* (at the midpoint the matrix path may have taken the other lock's combination) */
     const double mc = at_mid ? 0.0 : ref_angdiff(bam_ld(a->combo), bam_ld(m->combo));
     e->vs_mat = fmax(e->vs_mat, fmax(mt, mc));
-    CHECK(mt <= QDOC_T + DOC_A && mc <= QDOC_T + doc_combo(c),
+    CHECK(mt <= QDOC_T + DOC_A && mc <= QDOC_C + doc_combo(c),
           "%s %s: theta %.3g combo %.3g off the matrix path", what, seq_names[s], mt, mc);
     if (a->lock != CARDAN_LOCK_NONE) {
         e->locked++;
@@ -1544,7 +1549,7 @@ static void test_quat_midpoint(void)
             const double dc = ref_angdiff(bam_ld(a.combo), combo_ld(s, 0, tl));
             const double dm = ref_angdiff(bam_ld(a.combo), bam_ld(mq.combo));
             worst = fmax(worst, dc);
-            CHECK(dc <= QDOC_T && dm <= QDOC_T + DOC_A + 2 * DOC_B,
+            CHECK(dc <= QDOC_C && dm <= QDOC_C + DOC_A + 2 * DOC_B,
                   "midpoint %s: combo %.3g from the lower lock's, %.3g from the matrix path's",
                   seq_names[s], dc, dm);
             n_ok++;
@@ -1858,7 +1863,148 @@ static void test_conversions(void)
           "angles_q64_to_rad");
 }
 
+/* ---- the quaternion path's atan2 kernel and its tables ---- */
+
+#define PI_LD 3.141592653589793238462643383279502884L
+
+/*
+ * Every entry of the kernel's tables against its formula (cardan_fixed.c), computed here in
+ * long double and rounded to nearest (no entry lies within 1e-3 units of a half, far beyond
+ * long double's error): qatan_tab[k] = atan(k / 128) in 2^-34 turn; qlen_tab[k] = 2^31 128 /
+ * |(128, k)|; recip_tab[i] = 2^46 / Xm, Xm = (i + 1/2) 2^22 + 2^30; qrc_tab[i] = T 2^16 + s
+ * + 2^15, T = 4 R / (2 pi), s = 2^30 (4 R / (2 pi T) - 1).
+ */
+static void test_quat_tables(void)
+{
+    const uint32_t *qa = NULL;
+    const uint32_t *ql = NULL;
+    const uint32_t *qr = NULL;
+    const uint16_t *rt = NULL;
+    int bad = 0;
+    cardan_fixed_test_tables(&qa, &ql, &qr, &rt);
+    for (int k = 0; k <= 128; k++) {
+        const long long a = llroundl(atanl((ld)k / 128.0L) * 17179869184.0L / (2.0L * PI_LD));
+        const long long l = llroundl(2147483648.0L * 128.0L / sqrtl(128.0L * 128.0L + (ld)k * k));
+        if ((long long)qa[k] != a || (long long)ql[k] != l) {
+            bad++;
+            CHECK(0, "k %d: qatan %u want %lld, qlen %u want %lld", k, qa[k], a, ql[k], l);
+        }
+    }
+    for (int i = 0; i < 256; i++) {
+        const ld xm = ((ld)i + 0.5L) * 4194304.0L + 1073741824.0L;
+        const long long r = llroundl(70368744177664.0L / xm);
+        const long long t = llroundl(4.0L * (ld)r / (2.0L * PI_LD));
+        const long long sr =
+            llroundl(1073741824.0L * (4.0L * (ld)r / (2.0L * PI_LD * (ld)t) - 1.0L));
+        const long long q = t * 65536 + sr + 32768;
+        if ((long long)rt[i] != r || (long long)qr[i] != q) {
+            bad++;
+            CHECK(0, "i %d: recip %u want %lld, qrc 0x%08X want 0x%08llX", i, rt[i], r, qr[i], q);
+        }
+    }
+    test_figure("quaternion kernel tables", "129 + 129 + 256 + 256 entries, %d differ", bad);
+}
+
+/* The kernel at (num, den): its angle error (rad) and length error (input units). */
+static void octant_err(uint32_t num, uint32_t den, double *ea, double *el, ld *len)
+{
+    uint32_t mag = 0;
+    const uint32_t a = cardan_fixed_test_octant(num, den, &mag);
+    const ld ref = atan2l((ld)num, (ld)den);
+    *ea = (double)fabsl((ld)a * PI_LD / 2147483648.0L - ref);
+    *len = hypotl((ld)num, (ld)den);
+    *el = (double)fabsl((ld)mag - *len);
+}
+
+/*
+ * The kernel alone against long double, on its documented bounds (cardan_fixed.c, before
+ * quat_octant): the angle within QDOC_K rad; the length, for lengths below 2^32, within
+ * QDOC_L relative plus the rounding to whole input units and the low bit that den >= 2^31
+ * drops (2 units).  Inputs: every table point k / 128 at scales from 1 to 2^24, both sides of
+ * every point where the table index changes, the edges (num = 0, num = den, den = 1, den near
+ * 2^30, 2^31 and 2^32), and 4 x 10^6 random vectors of log-uniform scale.
+ */
+static void test_quat_kernel(void)
+{
+    double wa = 0.0;
+    double wl_rel = 0.0;
+    long n = 0;
+    int bad = 0;
+    uint32_t worst_num = 0;
+    uint32_t worst_den = 0;
+    for (int pass = 0; pass < 3; pass++) {
+        const long count = pass == 0 ? 129L * 25L : (pass == 1 ? 256L * 128L * 4L : 4000000L);
+        for (long j = 0; j < count; j++) {
+            uint32_t num;
+            uint32_t den;
+            if (pass == 0) {
+                const uint32_t k = (uint32_t)(j % 129);
+                const uint32_t m = 1u << (j / 129);
+                den = 128u * m;
+                num = k * m;
+            } else if (pass == 1) {
+                /* den across the seed intervals of [2^30, 2^31), num just below and above the
+                 * points (k + 1/2) den / 128 where the table index changes */
+                const uint32_t i = (uint32_t)(j / 512);
+                const uint32_t k = (uint32_t)((j / 4) % 128);
+                const uint32_t side = (uint32_t)(j % 4);
+                den = 0x40000000u + (i << 22) + (uint32_t)(rng_next() & 0x3FFFFFu);
+                const uint64_t mid = ((uint64_t)(2u * k + 1u) * den) / 256u;
+                const int64_t d = side == 0 ? -2 : (side == 1 ? -1 : (side == 2 ? 1 : 2));
+                num = (uint32_t)((int64_t)mid + d);
+                if (num > den) {
+                    num = den;
+                }
+            } else {
+                const unsigned sh = (unsigned)(rng_next() % 32u);
+                den = (uint32_t)(rng_next() >> 32) >> sh;
+                den = den == 0u ? 1u : den;
+                num = (uint32_t)(((rng_next() >> 32) * (uint64_t)den) >> 32);
+                if (j < 64) {
+                    /* edges */
+                    static const uint32_t dens[8] = {1u,          2u,          0x3FFFFFFFu,
+                                                     0x40000000u, 0x7FFFFFFFu, 0x80000000u,
+                                                     0xFFFFFFFEu, 0xFFFFFFFFu};
+                    den = dens[j % 8];
+                    num = (j / 8) % 2 == 0 ? 0u : den;
+                    num = (j / 16) % 2 == 0 ? num : den / 2u;
+                    num = (j / 32) % 2 == 0 ? num : den - 1u;
+                }
+            }
+            double ea;
+            double el;
+            ld len;
+            octant_err(num, den, &ea, &el, &len);
+            n++;
+            if (ea > wa) {
+                wa = ea;
+                worst_num = num;
+                worst_den = den;
+            }
+            int ok = ea <= QDOC_K;
+            if (len < 4294967295.0L) {
+                const double rel = (double)((ld)el / len);
+                if (len >= 1073741824.0L && rel > wl_rel) {
+                    wl_rel = rel;
+                }
+                ok = ok && (ld)el <= (ld)QDOC_L * len + 2.0L;
+            }
+            if (!ok && ++bad <= 8) {
+                CHECK(0, "(%u, %u): angle error %.3g rad, length error %.3g units of %.10Lg", den,
+                      num, ea, el, len);
+            }
+        }
+    }
+    test_figure("quaternion kernel",
+                "%ld vectors: angle within %.3g rad (bound %g; worst at den %u num %u), "
+                "length within a relative %.3g for lengths above 2^30 (bound %g)",
+                n, wa, QDOC_K, worst_den, worst_num, wl_rel, QDOC_L);
+    CHECK(bad == 0, "%d vectors beyond the kernel's documented bounds", bad);
+}
+
 static const test_case cases[] = {
+    TEST(test_quat_tables),
+    TEST(test_quat_kernel),
     TEST(test_random_million),
     TEST(test_grid),
     TEST(test_near_lock),
