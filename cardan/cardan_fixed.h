@@ -214,7 +214,7 @@ cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], ca
 
 /** As cardan_angles_from_quat_q14 for a Q30 quaternion (int32_t, 1.0 = 2^30, any non-zero scale).
  * When a component is +-2^30 or beyond, the Eulerian form is shifted down to 31 bits first, and
- * the nearest lock is decided exactly on that shifted form (within 1e-9 rad of theta' = pi/2
+ * the nearest lock is decided exactly on that shifted form (within 3e-9 rad of theta' = pi/2
  * it may differ from the unshifted one's). */
 cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], cardan_angles_q *out,
                                           cardan_angles_q *alt);
