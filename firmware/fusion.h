@@ -35,38 +35,45 @@
  *    zero-g offsets and sensitivity errors move it from 1 g, for an
  *    MPU-6050 within its datasheet tolerances from 0.866 to 1.140 g (initial
  *    tolerances) or 0.78 to 1.23 g (with their change over 0..70 deg C).
- *    Rest needs |a| within rest_acc of g_ref and the running mean of a
- *    (time constant 0.1 s) within rest_norm of 1 g in norm, and the gyro
- *    "still", |gyro - bias| < rest_gyro (a bias is known), or "steady", its
- *    deviation from its running mean (time constant 0.1 s) below rest_gyro
- *    at a mean rate within FUSION_BIAS_MAX with each accelerometer component
- *    within rest_acc of its running mean.  At rest (at_rest) after still for
- *    rest_time_us: the bias follows the gyro with rate k_bias (first-order
- *    low-pass, time constant 1/k_bias), g_ref follows |a| with time constant
- *    10 s (a drift with temperature; an acceleration that builds up while
- *    the gyro is still ends the rest before g_ref can follow it).  At rest
- *    after steady but not still for rest_time_us with no bias known, or for
- *    10 rest_time_us (5 s by default) with one: the running mean becomes the
- *    bias (a large offset learned after a moving start, or a bias that
- *    changed).  A steady turn about the vertical below FUSION_BIAS_MAX
- *    lasting that long, with |a| near g_ref, is indistinguishable from an
- *    offset without a magnetometer and is taken for one.  At rest the
- *    correction gain is kp_rest instead of kp.  The bias is limited to
- *    +-FUSION_BIAS_MAX per component.  Re-centring: steady (and, with a
- *    known bias, still against it) for 10 rest_time_us with the running
- *    mean within rest_norm of 1 g but its norm not within rest_acc / 2 of
- *    g_ref: that norm becomes g_ref (the sensor was turned into an
- *    orientation where its accelerometer errors give another |a|, or
- *    started moving), and rest can follow.  So a constant linear
- *    acceleration (up to 0.75 g with rest_norm 0.25 g) lasting 5 s with a
- *    still gyro is taken for gravity; the centripetal acceleration of a
- *    steady turn is not (the gyro is not still against the bias).  A g_ref
- *    taken at a start in an accelerating vehicle stays until the first rest
- *    of 5 s.
+ *    Rest needs |a| within rest_acc of g_ref (or of 1 g, when g_ref is
+ *    further from 1 g than that: an orientation where the errors cancel)
+ *    and the running mean of a (time constant 0.1 s) within rest_norm of 1 g
+ *    in norm, and the gyro "still", |gyro - bias| < rest_gyro (a bias is
+ *    known), or "steady", its deviation from its running mean (time constant
+ *    0.1 s) below rest_gyro at a mean rate within FUSION_BIAS_MAX with each
+ *    accelerometer component within rest_acc of its running mean.  At rest
+ *    (at_rest) after still for rest_time_us: the bias follows the gyro with
+ *    rate k_bias (first-order low-pass, time constant 1/k_bias), g_ref
+ *    follows |a| with time constant 10 s (a drift with temperature; an
+ *    acceleration that builds up while the gyro is still ends the rest
+ *    before g_ref can follow it).  At rest after steady but not still for
+ *    rest_time_us with no bias known, or for 10 rest_time_us (5 s by
+ *    default) with one: the running mean becomes the bias (a large offset
+ *    learned after a moving start, or a bias that changed).  A steady turn
+ *    about the vertical below FUSION_BIAS_MAX lasting that long, with |a|
+ *    near g_ref or 1 g, is indistinguishable from an offset without a
+ *    magnetometer and is taken for one.  At rest the correction gain is
+ *    kp_rest instead of kp.  The bias is limited to +-FUSION_BIAS_MAX per
+ *    component.  Re-centring, when the gyro and the accelerometer are steady
+ *    with the running mean within rest_norm of 1 g but its norm not within
+ *    rest_acc / 2 of g_ref (the sensor was turned into an orientation where
+ *    its accelerometer errors give another |a|, or started moving): after 10
+ *    rest_time_us (5 s) with the gyro still against a known bias, that norm
+ *    becomes g_ref and rest can follow; after 20 rest_time_us (10 s) with no
+ *    bias known, or 40 (20 s) with a known bias the gyro is not still
+ *    against (an offset that changed while the sensor was turned, which
+ *    could otherwise never be at rest again), it becomes g_ref and the
+ *    gyro's running mean the bias.  So a constant linear acceleration (up to
+ *    0.75 g with rest_norm 0.25 g) lasting 5 s with a still gyro (a vehicle,
+ *    a lift) is taken for gravity, and a steady turn with its centripetal
+ *    acceleration lasting 10 s with no bias known, or 20 s with one, is taken
+ *    for gravity and an offset; the next rest (1 g is near again) relearns
+ *    the bias 5 s after it.  A g_ref taken at a start in an accelerating
+ *    vehicle stays until such a re-centring.
  * 4. correction (Mahony): e = a/|a| x v, v = R(q)^T e_z the estimated up
  *    direction in the sensor frame; w = gyro - bias + kp e, the correction
- *    skipped when | |a| - g_ref | exceeds acc_reject (linear
- *    acceleration, impacts).  There is no integral term: the bias is learned at rest only,
+ *    skipped when |a| is further than acc_reject from both g_ref and 1 g
+ *    (linear acceleration, impacts).  There is no integral term: the bias is learned at rest only,
  *    and a bias not yet known tilts the estimate by asin(|bias| / kp) in
  *    motion until the first rest.
  * 5. integration: q = q (x) dq, dq = (1 - |h|^2/2, h (1 - |h|^2/6)),
@@ -125,7 +132,8 @@ typedef struct {
                               | |a| - g_ref | below this */
     float rest_norm;       /* g, rest and start-up: the mean |a| within this of 1 g
                               (the accelerometer's own errors) */
-    float acc_reject;      /* g, no correction when | |a| - g_ref | exceeds this */
+    float acc_reject;      /* g, no correction when |a| is further than this from g_ref and
+                              from 1 g */
     uint32_t rest_time_us; /* rest must last this long before it is used */
     uint32_t max_dt_us;    /* longer intervals are gaps (not integrated) */
     uint32_t init_samples; /* 1..FUSION_INIT_MAX samples averaged at start */

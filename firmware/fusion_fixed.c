@@ -46,7 +46,8 @@ static int32_t norm3_q(const int32_t v[3], int32_t u[3])
     return (int32_t)n;
 }
 
-/* Normalises q (components below 2^26 in magnitude) in place. */
+/* Normalises q in place: components below 2^31 in magnitude (below 128 in Q24), so the sum of
+ * squares stays below 2^64 and q Q_ONE below 2^55. */
 static void norm4_q(int32_t q[4])
 {
     uint64_t s = 0;

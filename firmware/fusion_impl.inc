@@ -17,8 +17,9 @@
  *   DT_HALF_S(us) half of it, rounded once (no bias from halving a rounded value)
  * Sums and differences are written with + and -.  Every intermediate stays
  * below 128 in magnitude (the Q24 range), so the fixed version cannot
- * overflow: |gyro| <= 60 and |acc| <= 32 (input checks), |bias| and the rest
- * mean rate <= FUSION_BIAS_MAX (clamped), so |gyro - bias| <= 60.7,
+ * overflow: |gyro| <= 60 and |acc| <= 32 (input checks), |bias| <=
+ * FUSION_BIAS_MAX (clamped; the running mean of the gyro, not clamped, is
+ * below 60 as the gyro is), so |gyro - bias| <= 60.7,
  * |gyro - mean| <= 120, |acc - mean| <= 64; the correction adds
  * kp |e| <= 10 * 1.01 (kp <= 10 by the configuration check, e a cross
  * product of two unit vectors), so |w| <= 71; squares are formed only of
@@ -45,6 +46,8 @@
 #define FUSION_REST_RATE      10.0    /* 1/s: running means for rest, time constant 0.1 s */
 #define FUSION_REST_LONG      10u     /* rest against a known bias: rest_time times this */
 #define FUSION_GREF_RATE      0.1     /* 1/s: g_ref follows |a| at rest, time constant 10 s */
+#define FUSION_FAR_NEW        20u     /* re-centring with no bias known: rest_time times this */
+#define FUSION_FAR_OLD        40u     /* ... with a known bias the gyro is not still against */
 
 void FN(fusion_config_default)(CFG *cfg)
 {
@@ -207,6 +210,7 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     FX mnorm;
     int acc_ok;
     int near;
+    int far;
     int still;
     int steady;
     int i;
@@ -264,28 +268,43 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     }
     /* gravity plausible: the running mean's norm (steadier than one sample)
      * within rest_norm of 1 g; near: this sample's |a| within rest_acc of
-     * g_ref, the gravity this accelerometer measured at rest */
+     * g_ref, the gravity this accelerometer measured at rest, or, when g_ref
+     * is further from 1 g than that, of 1 g (an orientation where its errors
+     * cancel) */
     mnorm = NORM3(f->acc_mean, um);
     acc_ok = ABS(mnorm - C(1.0)) < f->cfg.rest_norm;
-    near = acc_ok && ABS(anorm - f->g_ref) < f->cfg.rest_acc;
+    near = acc_ok &&
+           (ABS(anorm - f->g_ref) < f->cfg.rest_acc ||
+            (!(ABS(f->g_ref - C(1.0)) < f->cfg.rest_acc) && ABS(anorm - C(1.0)) < f->cfg.rest_acc));
     still = still && MUL(w[0], w[0]) + MUL(w[1], w[1]) + MUL(w[2], w[2]) <
                          MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
     steady = steady && MUL(dg[0], dg[0]) + MUL(dg[1], dg[1]) + MUL(dg[2], dg[2]) <
                            MUL(f->cfg.rest_gyro, f->cfg.rest_gyro);
-    /* Re-centring: steady (and, with a known bias, still against it) with the
-     * mean |a| a plausible gravity but not within rest_acc / 2 of g_ref (a
-     * sensor whose accelerometer errors give another |a| in this orientation)
-     * for FUSION_REST_LONG rest times: the mean's norm becomes g_ref, and rest
-     * can follow.  Half the tolerance, so that |a| at the edge of near, where
-     * noise makes near come and go, is re-centred too.  A steady turn is not
-     * still against a known bias, so its centripetal acceleration is never
-     * taken for gravity. */
-    f->far_us = steady && (!f->bias_ok || still) && acc_ok &&
-                        !(ABS(mnorm - f->g_ref) < MUL(C(0.5), f->cfg.rest_acc))
-                    ? FN(add_us)(f->far_us, dt_us)
-                    : 0u;
-    if ((uint64_t)f->far_us >= long_us) {
+    /* Re-centring: steady with the mean a plausible gravity but its norm not
+     * within rest_acc / 2 of g_ref (a sensor whose accelerometer
+     * errors give another |a| in this orientation) for FUSION_REST_LONG rest
+     * times with the gyro still against a known bias: the mean's norm becomes
+     * g_ref, and rest can follow.  Half the tolerance, so that |a| at the edge
+     * of near, where noise makes near come and go, is re-centred too.  With no
+     * bias known, for FUSION_FAR_NEW rest times; with a known bias that the
+     * gyro is not still against, for FUSION_FAR_OLD: then the running mean of
+     * the gyro becomes the bias as well (an offset that changed while the
+     * sensor was turned; else no rest could ever be found again).  A steady
+     * turn's centripetal acceleration lasting that long is taken for gravity
+     * and its rate for an offset. */
+    far = steady && acc_ok && !(ABS(mnorm - f->g_ref) < MUL(C(0.5), f->cfg.rest_acc));
+    f->far_us = far ? FN(add_us)(f->far_us, dt_us) : 0u;
+    if (f->bias_ok && still && (uint64_t)f->far_us >= long_us) {
         f->g_ref = mnorm;
+        f->far_us = 0u;
+    } else if ((uint64_t)f->far_us >=
+               (uint64_t)f->cfg.rest_time_us * (f->bias_ok ? FUSION_FAR_OLD : FUSION_FAR_NEW)) {
+        f->g_ref = mnorm;
+        for (i = 0; i < 3; i++) {
+            f->bias[i] = FN(clamp_bias)(f->gyro_mean[i]);
+            w[i] = gyro[i] - f->bias[i];
+        }
+        f->bias_ok = 1;
         f->far_us = 0u;
     }
     still = still && near;
@@ -327,7 +346,8 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
 
     /* Mahony correction: e = a/|a| x v, v = R(q)^T e_z. */
     kp = f->at_rest ? f->cfg.kp_rest : f->cfg.kp;
-    if (anorm > C(0.0) && ABS(anorm - f->g_ref) <= f->cfg.acc_reject) {
+    if (anorm > C(0.0) &&
+        (ABS(anorm - f->g_ref) <= f->cfg.acc_reject || ABS(anorm - C(1.0)) <= f->cfg.acc_reject)) {
         const FX *q = f->q;
         FX v[3];
         FX e[3];

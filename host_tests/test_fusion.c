@@ -713,10 +713,10 @@ static int accel_case(const double q0[4], const double zg[3], double scale, int 
     acc_at_rest(q0, u);
     double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
     const double implied = angle_between(u, v) * RAD2DEG;
-    /* settled: 1 s after a still start; after a rocking start the 1 s motion, then
-     * FUSION_REST_LONG rest times (5 s) until |a| becomes the reference, the rest time and
-     * the convergence (3 s at kp_rest) */
-    const double settle = moving ? 10.0 : 1.0;
+    /* settled: 1 s after a still start; after a rocking start (no bias known) the 1 s
+     * motion, then FUSION_FAR_NEW rest times (10 s) until |a| becomes the reference and the
+     * gyro's mean the bias, the rest time and the convergence (3 s at kp_rest) */
+    const double settle = moving ? 15.0 : 1.0;
     run_offset(q0, off, moving, 30.0, settle, &r);
     const int c_rest = r.ok && r.rest_f && r.rest_q;
     const int c_bias = r.bias_f < 1e-3 && r.bias_q < 1e-3;
@@ -1053,6 +1053,147 @@ static void test_turned_over_noisy(void)
 {
     run_turned_over(0.25f); /* the default */
     run_turned_over(0.15f); /* |a| 1.140 g 0.01 g inside rest_norm: the noise crosses it */
+}
+
+/*
+ * A gyro offset that changes while the sensor is turned into an orientation where its
+ * accelerometer reads another |a| (level, zero-g -0.1 / 0 / 0.08 g: |a| 1.085 g, learned at
+ * the start; turned 90 deg about y in 2 s, up along +x: |a| 0.904 g; meanwhile the z offset
+ * moves by 0.08 rad/s, beyond rest_gyro): neither still against the old bias nor near g_ref,
+ * it would never be at rest again (it was not, with 50 deg of inclination error); after
+ * FUSION_FAR_OLD rest times (20 s) steady the mean gyro becomes the bias and the mean |a|
+ * g_ref.  Also with zero-g 0 / 0 / 0.08 g, where the turned sensor reads 1.003 g: 1 g is
+ * near, and the steady path relearns the bias after 5 s.
+ */
+static void test_offset_and_orientation_change(void)
+{
+    static const double zgs[2][3] = {{-0.1, 0.0, 0.08}, {0.0, 0.0, 0.08}};
+    static const double limit_s[2] = {22.0, 7.0};
+    for (int c = 0; c < 2; c++) {
+        const double *zg = zgs[c];
+        const double b0[3] = {0.01, -0.02, 0.005};
+        fusion_config_f cfg;
+        pair p;
+        unsigned seed = 7u;
+        double t_rest = -1.0;
+        double qt[4] = {1, 0, 0, 0};
+        fusion_config_default_f(&cfg);
+        pair_init(&p, &cfg);
+        for (uint32_t k = 0; k < 200u * 64u; k++) {
+            const double t = k / 200.0;
+            /* turn about y by -90 deg from 2 s to 4 s (up along +x after it) */
+            const double rate = t >= 2.0 && t < 4.0 ? -PI / 4.0 : 0.0;
+            const double ang = t < 2.0 ? 0.0 : (t < 4.0 ? -PI / 4.0 * (t - 2.0) : -PI / 2.0);
+            const double dz = t < 2.0 ? 0.0 : (t < 4.0 ? 0.04 * (t - 2.0) : 0.08);
+            qt[0] = cos(ang / 2.0);
+            qt[1] = 0.0;
+            qt[2] = sin(ang / 2.0);
+            qt[3] = 0.0;
+            double u[3];
+            double g[3];
+            double a[3];
+            acc_at_rest(qt, u);
+            for (int j = 0; j < 3; j++) {
+                g[j] = b0[j] + (j == 1 ? rate : 0.0) + (j == 2 ? dz : 0.0) + noise(&seed, 0.002);
+                a[j] = u[j] + zg[j] + noise(&seed, 0.003);
+            }
+            pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+            if (t >= 4.0 && t_rest < 0.0 && p.f.at_rest && p.q.at_rest) {
+                t_rest = t - 4.0;
+            }
+            if (k + 1u == 200u * 64u) {
+                double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
+                double qf[4];
+                double qq[4];
+                quat_f(&p, qf);
+                quat_q(&p, qq);
+                const double df = incl_to_acc(qf, v) * RAD2DEG;
+                const double dq = incl_to_acc(qq, v) * RAD2DEG;
+                const double eb = fmax(fabs(p.f.bias[2] - (b0[2] + 0.08)),
+                                       fabs(p.q.bias[2] / Q24 - (b0[2] + 0.08)));
+                test_figure("offset change while turned",
+                            "|a| %.3f g after the turn: at rest %.2f s after it, z bias error "
+                            "%.1e rad/s, up %.3f deg (fixed %.3f) from the accelerometer's at "
+                            "60 s",
+                            sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), t_rest, eb, df, dq);
+                CHECK(df < 0.3 && dq < 0.3, "case %d: up %.3f / %.3f deg off", c, df, dq);
+                CHECK(eb < 1e-3, "case %d: z bias error %g rad/s", c, eb);
+            }
+        }
+        CHECK(t_rest >= 0.0 && t_rest <= limit_s[c], "case %d: rest %.2f s after the turn", c,
+              t_rest);
+    }
+}
+
+/*
+ * After a moving start (no bias known), a steady turn with its centripetal acceleration
+ * (0.3 rad/s, 0.4 g, 15 s, longer than FUSION_FAR_NEW's 10 s) is taken for gravity and its
+ * rate for an offset (fusion.h step 3); standing still afterwards, 1 g is near again and the
+ * steady path relearns the bias: at rest within 7 s of the end, the bias right.
+ */
+static void test_turn_after_moving_start(void)
+{
+    const double bias[3] = {0.01, -0.02, 0.005};
+    fusion_config_f cfg;
+    pair p;
+    double t_rest = -1.0;
+    fusion_config_default_f(&cfg);
+    pair_init(&p, &cfg);
+    for (uint32_t k = 0; k < 200u * 40u; k++) {
+        const double t = k / 200.0;
+        const int turn = t >= 1.0 && t < 16.0;
+        const double wob = t < 1.0 ? 0.5 * sin(2.0 * PI * 2.0 * t) : 0.0;
+        const double g[3] = {bias[0] + wob, bias[1], bias[2] + (turn ? 0.3 : 0.0)};
+        const double a[3] = {0, turn ? 0.4 : 0.0, 1};
+        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        if (t >= 16.0 && t_rest < 0.0 && p.f.at_rest && p.q.at_rest) {
+            t_rest = t - 16.0;
+        }
+    }
+    double eb = 0.0;
+    for (int j = 0; j < 3; j++) {
+        eb = fmax(eb, fmax(fabs(p.f.bias[j] - bias[j]), fabs(p.q.bias[j] / Q24 - bias[j])));
+    }
+    test_figure("turn after a moving start", "at rest %.2f s after the turn, bias error %.1e rad/s",
+                t_rest, eb);
+    CHECK(t_rest >= 0.0 && t_rest <= 7.0, "rest %.2f s after the turn", t_rest);
+    CHECK(eb < 1e-3, "bias error %g rad/s", eb);
+}
+
+/*
+ * g_ref is not re-centred on what is not gravity: 8 s with the gyro still against a known
+ * bias and (a) |a| 1.4 g steady, beyond rest_norm; (b) a constant 0.35 g forward with 0.1 g
+ * of vertical vibration at 5 Hz (not steady).  g_ref stays at 1 g.
+ */
+static void test_no_recentring(void)
+{
+    const double bias[3] = {0.01, -0.02, 0.005};
+    for (int c = 0; c < 2; c++) {
+        fusion_config_f cfg;
+        pair p;
+        double dev = 0.0;
+        fusion_config_default_f(&cfg);
+        pair_init(&p, &cfg);
+        for (uint32_t k = 0; k < 200u * 12u; k++) {
+            const double t = k / 200.0;
+            double a[3] = {0, 0, 1};
+            if (t >= 2.0) {
+                if (c == 0) {
+                    a[2] = 1.4;
+                } else {
+                    a[0] = 0.35;
+                    a[2] = 1.0 + 0.1 * sin(2.0 * PI * 5.0 * t);
+                }
+            }
+            pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
+            if (p.st_f == FUSION_OK && p.st_q == FUSION_OK) {
+                dev = fmax(dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+            }
+        }
+        test_figure("no re-centring", "%s: g_ref within %.4f g of 1",
+                    c == 0 ? "|a| 1.4 g" : "0.35 g with vibration", dev);
+        CHECK(dev < 1e-3, "case %d: g_ref moved %.4f g", c, dev);
+    }
 }
 
 /* The reviewer's case: level, at rest, 5 deg/s offset on x.  Before the rest
@@ -1738,17 +1879,31 @@ static void test_xio_sensor_data(void)
 }
 
 static const test_case cases[] = {
-    TEST(test_config_errors),          TEST(test_update_errors),
-    TEST(test_initial_attitude),       TEST(test_constant_rate_integration),
-    TEST(test_bias_at_rest),           TEST(test_gap),
-    TEST(test_gap_correction),         TEST(test_tilt_recovery),
-    TEST(test_large_offsets),          TEST(test_accel_errors),
-    TEST(test_ramped_acceleration),    TEST(test_steady_curve),
-    TEST(test_gref_follows_drift),     TEST(test_turned_over_noisy),
-    TEST(test_offset_5dps_regression), TEST(test_start_bias_criterion),
-    TEST(test_motion_not_rest),        TEST(test_offset_change),
-    TEST(test_bias_clamp_ramp),        TEST(test_linear_acc_rejection),
-    TEST(test_broad_fast_rotation),    TEST(test_xio_sensor_data),
+    TEST(test_config_errors),
+    TEST(test_update_errors),
+    TEST(test_initial_attitude),
+    TEST(test_constant_rate_integration),
+    TEST(test_bias_at_rest),
+    TEST(test_gap),
+    TEST(test_gap_correction),
+    TEST(test_tilt_recovery),
+    TEST(test_large_offsets),
+    TEST(test_accel_errors),
+    TEST(test_ramped_acceleration),
+    TEST(test_steady_curve),
+    TEST(test_gref_follows_drift),
+    TEST(test_turned_over_noisy),
+    TEST(test_offset_and_orientation_change),
+    TEST(test_turn_after_moving_start),
+    TEST(test_no_recentring),
+    TEST(test_offset_5dps_regression),
+    TEST(test_start_bias_criterion),
+    TEST(test_motion_not_rest),
+    TEST(test_offset_change),
+    TEST(test_bias_clamp_ramp),
+    TEST(test_linear_acc_rejection),
+    TEST(test_broad_fast_rotation),
+    TEST(test_xio_sensor_data),
 };
 
 int main(int argc, char **argv)
