@@ -196,6 +196,17 @@ static FX FN(clamp_bias)(FX b)
     return b;
 }
 
+/* The gyro's running mean becomes the bias (clamped); w = gyro - bias again. */
+static void FN(take_mean_bias)(ST *f, const FX gyro[3], FX w[3])
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        f->bias[i] = FN(clamp_bias)(f->gyro_mean[i]);
+        w[i] = gyro[i] - f->bias[i];
+    }
+    f->bias_ok = 1;
+}
+
 fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX acc[3])
 {
     FX an[3] = {C(0.0), C(0.0), C(0.0)};
@@ -300,11 +311,7 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
     } else if ((uint64_t)f->far_us >=
                (uint64_t)f->cfg.rest_time_us * (f->bias_ok ? FUSION_FAR_OLD : FUSION_FAR_NEW)) {
         f->g_ref = mnorm;
-        for (i = 0; i < 3; i++) {
-            f->bias[i] = FN(clamp_bias)(f->gyro_mean[i]);
-            w[i] = gyro[i] - f->bias[i];
-        }
-        f->bias_ok = 1;
+        FN(take_mean_bias)(f, gyro, w);
         f->far_us = 0u;
     }
     still = still && near;
@@ -320,11 +327,7 @@ fusion_status FN(fusion_update)(ST *f, uint64_t t_us, const FX gyro[3], const FX
         f->at_rest = 1;
     } else if (f->steady_us >= f->cfg.rest_time_us &&
                (!f->bias_ok || (uint64_t)f->steady_us >= long_us)) {
-        for (i = 0; i < 3; i++) {
-            f->bias[i] = FN(clamp_bias)(f->gyro_mean[i]);
-            w[i] = gyro[i] - f->bias[i];
-        }
-        f->bias_ok = 1;
+        FN(take_mean_bias)(f, gyro, w);
         f->rest_us = f->steady_us; /* still from now on: the rest goes on */
         f->at_rest = 1;
     } else {
