@@ -147,6 +147,22 @@ static void quat_q(const pair *p, double q[4])
     }
 }
 
+/* The larger |g_ref - want| of the two filters, g. */
+static double pair_gref_err(const pair *p, double want)
+{
+    return fmax(fabs(p->f.g_ref - want), fabs(p->q.g_ref / Q24 - want));
+}
+
+/* The largest |bias - want| of the two filters over the three components, rad/s. */
+static double pair_bias_err(const pair *p, const double want[3])
+{
+    double e = 0.0;
+    for (int j = 0; j < 3; j++) {
+        e = fmax(e, fmax(fabs(p->f.bias[j] - want[j]), fabs(p->q.bias[j] / Q24 - want[j])));
+    }
+    return e;
+}
+
 /* ---- argument and state checks ---- */
 
 static void test_config_errors(void)
@@ -857,7 +873,7 @@ static void test_ramped_acceleration(void)
             if (fabs(sqrt(1.0 + ax * ax) - 1.0) >= 0.06 && (p.f.at_rest || p.q.at_rest)) {
                 bad_rest++;
             }
-            gref_dev = fmax(gref_dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+            gref_dev = fmax(gref_dev, pair_gref_err(&p, 1.0));
             if (t >= t_end + 1.5 && !(p.f.at_rest && p.q.at_rest)) {
                 rest_after = 0;
             }
@@ -900,11 +916,8 @@ static void test_steady_curve(void)
             continue;
         }
         rest_in_turn += turn && (p.f.at_rest || p.q.at_rest);
-        for (int j = 0; j < 3; j++) {
-            bias_err = fmax(bias_err,
-                            fmax(fabs(p.f.bias[j] - bias[j]), fabs(p.q.bias[j] / Q24 - bias[j])));
-        }
-        gref_dev = fmax(gref_dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+        bias_err = fmax(bias_err, pair_bias_err(&p, bias));
+        gref_dev = fmax(gref_dev, pair_gref_err(&p, 1.0));
     }
     test_figure("steady curve 0.3 rad/s, 0.46 g, 15 s",
                 "%d samples at rest in the turn, bias error at most %.2e rad/s, g_ref within "
@@ -942,7 +955,7 @@ static void test_gref_follows_drift(void)
             not_rest += !p.f.at_rest || !p.q.at_rest;
         }
         if (t >= 52.0) {
-            dev = fmax(dev, fmax(fabs(p.f.g_ref - a[2]), fabs(p.q.g_ref / Q24 - a[2])));
+            dev = fmax(dev, pair_gref_err(&p, a[2]));
         }
     }
     test_figure("g_ref follows a drift of 0.06 g in 60 s",
@@ -1023,8 +1036,7 @@ static void run_turned_over(float rest_norm)
         if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
             continue;
         }
-        if (t >= 4.0 && t_centred < 0.0 && fabs(p.f.g_ref - 1.03 * 1.0 * (1.0 + n)) < 0.01 &&
-            fabs(p.q.g_ref / Q24 - 1.03 * (1.0 + n)) < 0.01) {
+        if (t >= 4.0 && t_centred < 0.0 && pair_gref_err(&p, 1.03 * (1.0 + n)) < 0.01) {
             t_centred = t - 4.0;
         }
         if (t_centred >= 0.0 && t >= 4.0 + t_centred + 1.0) {
@@ -1150,10 +1162,7 @@ static void test_turn_after_moving_start(void)
             t_rest = t - 16.0;
         }
     }
-    double eb = 0.0;
-    for (int j = 0; j < 3; j++) {
-        eb = fmax(eb, fmax(fabs(p.f.bias[j] - bias[j]), fabs(p.q.bias[j] / Q24 - bias[j])));
-    }
+    const double eb = pair_bias_err(&p, bias);
     test_figure("turn after a moving start", "at rest %.2f s after the turn, bias error %.1e rad/s",
                 t_rest, eb);
     CHECK(t_rest >= 0.0 && t_rest <= 7.0, "rest %.2f s after the turn", t_rest);
@@ -1187,7 +1196,7 @@ static void test_no_recentring(void)
             }
             pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
             if (p.st_f == FUSION_OK && p.st_q == FUSION_OK) {
-                dev = fmax(dev, fmax(fabs(p.f.g_ref - 1.0), fabs(p.q.g_ref / Q24 - 1.0)));
+                dev = fmax(dev, pair_gref_err(&p, 1.0));
             }
         }
         test_figure("no re-centring", "%s: g_ref within %.4f g of 1",
@@ -1289,9 +1298,8 @@ static void test_start_bias_criterion(void)
                                    cases[k].a[2] * cases[k].a[2]);
             const int acc_still = fabs(an - 1.0) < 0.25 && 2.0 * cases[k].a_alt < 0.05;
             const double want = acc_still ? an : 1.0;
-            CHECK(fabs(p.f.g_ref - want) < 1e-5 && fabs(p.q.g_ref / Q24 - want) < 1e-5,
-                  "%s: g_ref float %g fixed %g, want %g", cases[k].what, (double)p.f.g_ref,
-                  p.q.g_ref / Q24, want);
+            CHECK(pair_gref_err(&p, want) < 1e-5, "%s: g_ref float %g fixed %g, want %g",
+                  cases[k].what, (double)p.f.g_ref, p.q.g_ref / Q24, want);
         }
         if (cases[k].taken) {
             CHECK(fabs(p.f.bias[2] - cases[k].g[2]) < 1e-6 &&
