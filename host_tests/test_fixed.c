@@ -1865,8 +1865,6 @@ static void test_conversions(void)
 
 /* ---- the quaternion path's atan2 kernel and its tables ---- */
 
-#define PI_LD 3.141592653589793238462643383279502884L
-
 /*
  * Every entry of the kernel's tables against its formula (cardan_fixed.c), computed here in
  * long double and rounded to nearest (no entry lies within 1e-3 units of a half, far beyond
@@ -1883,7 +1881,7 @@ static void test_quat_tables(void)
     int bad = 0;
     cardan_fixed_test_tables(&qa, &ql, &qr, &rt);
     for (int k = 0; k <= 128; k++) {
-        const long long a = llroundl(atanl((ld)k / 128.0L) * 17179869184.0L / (2.0L * PI_LD));
+        const long long a = llroundl(atanl((ld)k / 128.0L) * 17179869184.0L / (2.0L * REF_PI));
         const long long l = llroundl(2147483648.0L * 128.0L / sqrtl(128.0L * 128.0L + (ld)k * k));
         if ((long long)qa[k] != a || (long long)ql[k] != l) {
             bad++;
@@ -1893,9 +1891,9 @@ static void test_quat_tables(void)
     for (int i = 0; i < 256; i++) {
         const ld xm = ((ld)i + 0.5L) * 4194304.0L + 1073741824.0L;
         const long long r = llroundl(70368744177664.0L / xm);
-        const long long t = llroundl(4.0L * (ld)r / (2.0L * PI_LD));
+        const long long t = llroundl(4.0L * (ld)r / (2.0L * REF_PI));
         const long long sr =
-            llroundl(1073741824.0L * (4.0L * (ld)r / (2.0L * PI_LD * (ld)t) - 1.0L));
+            llroundl(1073741824.0L * (4.0L * (ld)r / (2.0L * REF_PI * (ld)t) - 1.0L));
         const long long q = t * 65536 + sr + 32768;
         if ((long long)rt[i] != r || (long long)qr[i] != q) {
             bad++;
@@ -1911,7 +1909,7 @@ static void octant_err(uint32_t num, uint32_t den, double *ea, double *el, ld *l
     uint32_t mag = 0;
     const uint32_t a = cardan_fixed_test_octant(num, den, &mag);
     const ld ref = atan2l((ld)num, (ld)den);
-    *ea = (double)fabsl((ld)a * PI_LD / 2147483648.0L - ref);
+    *ea = (double)fabsl((ld)a * REF_PI / 2147483648.0L - ref);
     *len = hypotl((ld)num, (ld)den);
     *el = (double)fabsl((ld)mag - *len);
 }

@@ -86,17 +86,24 @@ static void up_of(const double q[4], double v[3])
     v[2] = 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]);
 }
 
-/* Inclination error: angle between the two up directions, rad. */
-static double incl_err(const double qa[4], const double qb[4])
+/* Angle between two vectors (any norm), rad. */
+static double angle_between(const double a[3], const double b[3])
 {
-    double a[3], b[3], c[3];
-    up_of(qa, a);
-    up_of(qb, b);
+    double c[3];
     c[0] = a[1] * b[2] - a[2] * b[1];
     c[1] = a[2] * b[0] - a[0] * b[2];
     c[2] = a[0] * b[1] - a[1] * b[0];
     return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]),
                  a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+/* Inclination error: angle between the two up directions, rad. */
+static double incl_err(const double qa[4], const double qb[4])
+{
+    double a[3], b[3];
+    up_of(qa, a);
+    up_of(qb, b);
+    return angle_between(a, b);
 }
 
 /* Rotation angle between two unit quaternions, rad (sign-free). */
@@ -462,10 +469,7 @@ static double acc_implied(const double q[4], const double zero_g[3])
     for (int i = 0; i < 3; i++) {
         v[i] = u[i] + zero_g[i];
     }
-    const double cr[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                          u[0] * v[1] - u[1] * v[0]};
-    return atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
-                 u[0] * v[0] + u[1] * v[1] + u[2] * v[2]);
+    return angle_between(u, v);
 }
 
 static void run_accel_tolerance(uint8_t fixed)
