@@ -98,6 +98,16 @@ static int ref_socket(void)
     return s;
 }
 
+/* A reference socket and the backend's CAN, both on the test interface (each checked); returns
+ * the socket (-1 when it failed). */
+static int open_with_ref(hal_linux_can *c, hal_can *can)
+{
+    const int s = ref_socket();
+    CHECK(s >= 0, "reference socket");
+    CHECK(hal_linux_can_open(c, can_if(), can) == HAL_OK, "open");
+    return s;
+}
+
 static ssize_t ref_read(int s, struct canfd_frame *f, int timeout_ms)
 {
     struct pollfd p = {s, POLLIN, 0};
@@ -148,9 +158,7 @@ static void test_can_sent_frames_reach_a_second_socket(void)
     if (!in_guest()) {
         return;
     }
-    s = ref_socket();
-    CHECK(s >= 0, "reference socket");
-    CHECK(hal_linux_can_open(&c, can_if(), &can) == HAL_OK, "open");
+    s = open_with_ref(&c, &can);
     memset(&f, 0, sizeof(f));
     f.id = 0x123;
     f.len = 4;
@@ -342,9 +350,7 @@ static void test_can_error_frames_set_the_state(void)
     if (!in_guest()) {
         return;
     }
-    s = ref_socket();
-    CHECK(s >= 0, "reference socket");
-    CHECK(hal_linux_can_open(&c, can_if(), &can) == HAL_OK, "open");
+    s = open_with_ref(&c, &can);
     CHECK(send_error_frame(s, CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE, 130, 7) == 0,
           "inject controller error-passive (vcan loops it back)");
     for (i = 0; i < 100; i++) {
@@ -406,9 +412,7 @@ static void test_can_down_up_ends_bus_off(void)
     if (!in_guest()) {
         return;
     }
-    s = ref_socket();
-    CHECK(s >= 0, "reference socket");
-    CHECK(hal_linux_can_open(&c, can_if(), &can) == HAL_OK, "open");
+    s = open_with_ref(&c, &can);
     CHECK(send_error_frame(s, CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE, 200, 3) == 0 &&
               send_error_frame(s, CAN_ERR_BUSOFF, 0, 0, 0) == 0,
           "inject error-passive 200/3, then bus-off");
