@@ -22,6 +22,7 @@
 #ifndef CARDAN_CARDAN_H
 #define CARDAN_CARDAN_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -180,6 +181,23 @@ cardan_status cardan_angles_from_matrix(cardan_seq seq, const double t[9], carda
 /** Float variant of cardan_angles_from_matrix. */
 cardan_status cardan_angles_from_matrix_f(cardan_seq seq, const float t[9], cardan_angles_f *out,
                                           cardan_angles_f *alt);
+
+/**
+ * cardan_angles_from_matrix for n matrices: t holds 9 n entries (matrix i at
+ * t + 9 i, row-major), out[i] (and alt[i] when alt is not NULL) its angles,
+ * bit for bit those of the single call, and st[i] (when st is not NULL) its
+ * status.  Several matrices at a time in the SIMD lanes: for time series.
+ * Returns CARDAN_ERR_ARG for an invalid seq or NULL t or out (n > 0), else
+ * the error of the first matrix that failed, or CARDAN_OK if none did; a
+ * failed matrix leaves its out[i] and alt[i] untouched and the rest go on.
+ */
+cardan_status cardan_angles_from_matrices(cardan_seq seq, size_t n, const double *t,
+                                          cardan_angles *out, cardan_angles *alt,
+                                          cardan_status *st);
+/** Float variant of cardan_angles_from_matrices. */
+cardan_status cardan_angles_from_matrices_f(cardan_seq seq, size_t n, const float *t,
+                                            cardan_angles_f *out, cardan_angles_f *alt,
+                                            cardan_status *st);
 
 /* ---- quaternions ---- */
 

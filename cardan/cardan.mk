@@ -4,9 +4,12 @@ CARDAN_SRCS := cardan/cardan_seq.c cardan/cardan_double.c cardan/cardan_float.c
 # vector), chosen at run time by cardan_angles_from_matrix on CPUs that have it.
 CARDAN_X86_64 := $(findstring x86_64,$(shell $(CC) -dumpmachine 2>/dev/null))
 ifneq ($(CARDAN_X86_64),)
-CARDAN_SRCS += cardan/cardan_double_avx2.c
+# The float object likewise for cardan_angles_from_matrices_f alone (eight lanes).
+CARDAN_SRCS += cardan/cardan_double_avx2.c cardan/cardan_float_avx2.c
 $(BUILD)/obj/cardan/cardan_double_avx2.o: CARDAN_OBJ_FLAGS := -mavx2
 $(BUILD)/obj/cardan/cardan_double.o: CARDAN_OBJ_FLAGS := -DCARDAN_AVX2_DISPATCH
+$(BUILD)/obj/cardan/cardan_float_avx2.o: CARDAN_OBJ_FLAGS := -mavx2
+$(BUILD)/obj/cardan/cardan_float.o: CARDAN_OBJ_FLAGS := -DCARDAN_AVX2_MATRICES
 endif
 CARDAN_HDRS := cardan/cardan.h
 CARDAN_OBJS := $(CARDAN_SRCS:%.c=$(BUILD)/obj/%.o)

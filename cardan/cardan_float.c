@@ -1,40 +1,18 @@
 /* SPDX-License-Identifier: MIT */
 /**
  * @file cardan_float.c
- * @brief cardan.h in float (suffix _f): instantiates cardan_impl.inc.
+ * @brief cardan.h in float (suffix _f): instantiates cardan_impl.inc (four lanes per 16-byte
+ * vector).
  *
- * Single precision only: every literal is a float literal, every libm call a
- * float one; built with -fno-math-errno, sqrtf is an instruction.
+ * On x86-64 builds with GCC or Clang (CARDAN_AVX2_MATRICES, set by
+ * cardan/cardan.mk) cardan_angles_from_matrices_f runs the AVX2 object
+ * (cardan_float_avx2.c, eight lanes) on CPUs that have AVX2 and this one
+ * elsewhere; both give the same bits (host_tests/test_cardan.c checks it).
  */
-#include <stdint.h>
+#include "cardan_float_def.h"
+#include "cardan_internal.h"
 
-#include "cardan.h"
-
-#define R              float
-#define R_BYTES        4
-#define FN(name)       name##_f
-#define ANGLES         cardan_angles_f
-#define TRACKER        cardan_tracker_f
-#define K(x)           x##f
-#define SQRT           sqrtf
-#define SIN            sinf
-#define COS            cosf
-#define ABS            fabsf
-#define EPS            0x1p-24f
-#define TINY           0x1p-126f /* smallest normal */
-#define LOCK_THR       CARDAN_LOCK_THRESHOLD_F
-#define ROT_TOL        CARDAN_ROT_TOL_F
-#define MARKER_SIN_MIN CARDAN_MARKER_SIN_MIN_F
-#define QUAT_N_MIN     0x1p-40f
-#define QUAT_N_MAX     0x1p40f
-/* atan(u) = u + u^3 P(u^2) on |u| <= tan(pi/8): P by Chebyshev interpolation
- * in long double, degree 3 in v = u^2 (truncation 2.9e-8 rad), rounded to float. */
-/* clang-format off */
-#define ATAN_POLY(X) /* the coefficients of P, highest degree first */ \
-    X(0x1.5cffd6p-4f) X(-0x1.1f36e6p-3f) X(0x1.996baap-3f) X(-0x1.555536p-2f)
-/* clang-format on */
-#define COPYSIGN   copysignf
+#define FN(name)   name##_f
 #define SIMD_LANES 4 /* R lanes in a 16-byte vector */
-#define SINT       int32_t
 
 #include "cardan_impl.inc"

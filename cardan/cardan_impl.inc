@@ -18,13 +18,19 @@
  *   COPYSIGN   copysign or copysignf (a builtin: bit operations, no call)
  *   SINT       the signed integer type of R's width (the SIMD lane masks)
  *   SIMD_LANES the number of R in a vector (4 floats or 2 doubles: 16 bytes;
- *              4 doubles: 32 bytes, AVX2); the vector kernel is used with
+ *              4 doubles or 8 floats: 32 bytes, AVX2); the vector kernel is used with
  *              GCC/Clang on SSE2 or NEON targets unless CARDAN_NO_SIMD is
  *              defined, else one scalar lane
  *   R_BYTES    sizeof(R), for the preprocessor
  *   CARDAN_AVX2_DISPATCH (double, x86-64) the entry cardan_angles_from_matrix
  *              runs cardan_angles_from_matrix_avx2 on CPUs with AVX2, else this
- *              object's cardan_angles_from_matrix_sse2
+ *              object's cardan_angles_from_matrix_sse2 (the same for the
+ *              quaternion and the many-matrix entries)
+ *   CARDAN_AVX2_MATRICES (float, x86-64) the same for cardan_angles_from_matrices_f
+ *              alone (FN(cardan_angles_from_matrices_avx2) / _sse2)
+ *   CARDAN_MATRICES_ONLY, CARDAN_MATRICES_ONE  an object with only the
+ *              many-matrix entry, whose leftover matrices go to the per-call
+ *              function CARDAN_MATRICES_ONE of another object (cardan_float_avx2.c)
  *   ATAN_POLY(X)  the coefficients of P, X(c) each, highest degree first:
  *              atan(u) = u + u^3 P(u^2) for |u| <= tan(pi/8)
  */
@@ -56,7 +62,7 @@
 #define TWOPI_LO ((R)(2.0 * ((PI_D_HI - (double)(R)PI_D_HI) + PI_D_LO)))
 
 /* |a| with the sign of b (b = -0 counts as negative); a >= 0. */
-static R copysign_r(R a, R b)
+static HOT_INLINE R copysign_r(R a, R b)
 {
     return COPYSIGN(a, b);
 }
@@ -85,22 +91,23 @@ static R copysign_r(R a, R b)
 
 /*
  * The SIMD kernel works on a 16-byte GNU vector of R (4 floats or 2 doubles:
- * one SSE2/NEON register); masks are all-ones/all-zeros integers of R's width.
+ * one SSE2/NEON register; 32 bytes, one AVX register, in the AVX2 objects);
+ * masks are all-ones/all-zeros integers of R's width.
  * Without SIMD (or with CARDAN_NO_SIMD) the vector is one scalar.
  */
 #if !defined(CARDAN_NO_SIMD) && (defined(__GNUC__) || defined(__clang__)) &&                       \
     (defined(__SSE2__) || defined(__ARM_NEON))
-/* SIMD: a 16-byte vector; conditions are all-ones/all-zeros lane masks. */
-#if defined(__AVX__) && SIMD_LANES * R_BYTES == 32
-#include <immintrin.h> /* vminpd/vmaxpd */
-#elif defined(__SSE2__)
-#include <emmintrin.h> /* minps/maxps (minpd/maxpd): no compare-and-select needed */
-#endif
+/* SIMD: a 16-byte vector (32 bytes with AVX); conditions are all-ones/all-zeros lane masks. */
 typedef R vecr __attribute__((vector_size(SIMD_LANES * R_BYTES)));
 typedef SINT vecm __attribute__((vector_size(SIMD_LANES * R_BYTES)));
 #define V_N          SIMD_LANES
 #define V_LANE(v, i) ((v)[i])
-#if SIMD_LANES == 4
+#if SIMD_LANES == 8
+#define V_MAKE(f)                                                                                  \
+    {                                                                                              \
+        f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)                                             \
+    }
+#elif SIMD_LANES == 4
 #define V_MAKE(f)                                                                                  \
     {                                                                                              \
         f(0), f(1), f(2), f(3)                                                                     \
@@ -119,13 +126,19 @@ typedef SINT vecm __attribute__((vector_size(SIMD_LANES * R_BYTES)));
 #define V_XOR(m1, m2)  ((m1) ^ (m2))
 #define V_OR(a, b)     ((vecr)((vecm)(a) | (vecm)(b)))
 #define V_ANDNOT(m, n) (~(m) & (n)) /* n and not m */
-#if SIMD_LANES == 4
-#define V_INIT(c)                                                                                  \
+#define V_INIT(c)      V_INIT_(c)
+#if SIMD_LANES == 8
+#define V_INIT_(c)                                                                                 \
+    {                                                                                              \
+        (R)(c), (R)(c), (R)(c), (R)(c), (R)(c), (R)(c), (R)(c), (R)(c)                             \
+    } /* initialiser of a constant vector */
+#elif SIMD_LANES == 4
+#define V_INIT_(c)                                                                                 \
     {                                                                                              \
         (R)(c), (R)(c), (R)(c), (R)(c)                                                             \
-    } /* initialiser of a constant vector */
+    }
 #else
-#define V_INIT(c)                                                                                  \
+#define V_INIT_(c)                                                                                 \
     {                                                                                              \
         (R)(c), (R)(c)                                                                             \
     }
@@ -135,14 +148,38 @@ typedef SINT vecm __attribute__((vector_size(SIMD_LANES * R_BYTES)));
  * shuffle; read through a pointer it cannot follow, the kernel's constants
  * become memory operands instead (one instruction less each). */
 #define V_OPAQUE(p) __asm__("" : "+r"(p))
-/* V_ALL2(m), V_ALL3(m): lanes 0, 1 (and 2) of the mask m all set */
-#if defined(__AVX__) && SIMD_LANES * R_BYTES == 32
+/* x86: min/max (no compare-and-select needed), square root and the mask's
+ * sign bits by the instructions of the vector's shape */
+#if defined(__AVX__) && SIMD_LANES * R_BYTES == 32 && R_BYTES == 8
+#include <immintrin.h>
+#define V_MT          __m256d
+#define V_MIN_I       _mm256_min_pd
+#define V_MAX_I       _mm256_max_pd
+#define V_SQRT_I      _mm256_sqrt_pd
 #define V_MASKBITS(m) _mm256_movemask_pd((__m256d)(m))
+#elif defined(__AVX__) && SIMD_LANES * R_BYTES == 32
+#include <immintrin.h>
+#define V_MT          __m256
+#define V_MIN_I       _mm256_min_ps
+#define V_MAX_I       _mm256_max_ps
+#define V_SQRT_I      _mm256_sqrt_ps
+#define V_MASKBITS(m) _mm256_movemask_ps((__m256)(m))
 #elif defined(__SSE2__) && SIMD_LANES == 4
+#include <emmintrin.h>
+#define V_MT          __m128
+#define V_MIN_I       _mm_min_ps
+#define V_MAX_I       _mm_max_ps
+#define V_SQRT_I      _mm_sqrt_ps
 #define V_MASKBITS(m) _mm_movemask_ps((__m128)(m))
 #elif defined(__SSE2__)
+#include <emmintrin.h>
+#define V_MT          __m128d
+#define V_MIN_I       _mm_min_pd
+#define V_MAX_I       _mm_max_pd
+#define V_SQRT_I      _mm_sqrt_pd
 #define V_MASKBITS(m) _mm_movemask_pd((__m128d)(m))
 #endif
+/* V_ALL2(m), V_ALL3(m): lanes 0, 1 (and 2) of the mask m all set */
 #if defined(V_MASKBITS)
 #define V_ALL2(m) ((V_MASKBITS(m) & 3) == 3)
 #define V_ALL3(m) ((V_MASKBITS(m) & 7) == 7)
@@ -150,15 +187,9 @@ typedef SINT vecm __attribute__((vector_size(SIMD_LANES * R_BYTES)));
 #define V_ALL2(m) ((m)[0] && (m)[1])
 #define V_ALL3(m) ((m)[0] && (m)[1] && (m)[2])
 #endif
-#if defined(__AVX__) && SIMD_LANES * R_BYTES == 32
-#define V_MIN(a, b) ((vecr)_mm256_min_pd((__m256d)(a), (__m256d)(b)))
-#define V_MAX(a, b) ((vecr)_mm256_max_pd((__m256d)(a), (__m256d)(b)))
-#elif defined(__SSE2__) && SIMD_LANES == 4
-#define V_MIN(a, b) ((vecr)_mm_min_ps((__m128)(a), (__m128)(b)))
-#define V_MAX(a, b) ((vecr)_mm_max_ps((__m128)(a), (__m128)(b)))
-#elif defined(__SSE2__)
-#define V_MIN(a, b) ((vecr)_mm_min_pd((__m128d)(a), (__m128d)(b)))
-#define V_MAX(a, b) ((vecr)_mm_max_pd((__m128d)(a), (__m128d)(b)))
+#if defined(V_MT)
+#define V_MIN(a, b) ((vecr)V_MIN_I((V_MT)(a), (V_MT)(b)))
+#define V_MAX(a, b) ((vecr)V_MAX_I((V_MT)(a), (V_MT)(b)))
 #else
 #define V_MIN(a, b) V_SEL((a) < (b), a, b)
 #define V_MAX(a, b) V_SEL((a) < (b), b, a)
@@ -365,6 +396,7 @@ static R add_pi(R a)
     return wrap_pi(a > K(0.0) ? (a - PI_HI) - PI_LO : (a + PI_HI) + PI_LO);
 }
 
+#if !defined(CARDAN_MATRICES_ONLY)
 /* x moved by a whole number of turns to lie within pi of ref. */
 static R unwrap_near(R x, R ref)
 {
@@ -376,6 +408,7 @@ static R unwrap_near(R x, R ref)
     const R rn = (R)n;
     return (x + rn * TWOPI_HI) + rn * TWOPI_LO;
 }
+#endif
 
 static int seq_ok(cardan_seq seq)
 {
@@ -600,6 +633,7 @@ static HOT_INLINE void put_angles(int euler, R phi, R theta, R psi, R combo, car
     }
 }
 
+#if !defined(CARDAN_MATRICES_ONLY)
 /* Angles of a prepared rotation m (no checks). */
 static HOT_INLINE void extract(const cardan_seq_info *si, const R m[9], ANGLES *out, ANGLES *alt)
 {
@@ -738,6 +772,314 @@ cardan_status FN(cardan_angles_from_matrix)(cardan_seq seq, const R t[9], ANGLES
     return cardan_angles_from_matrix_sse2(seq, t, out, alt);
 }
 #endif
+
+#endif /* !CARDAN_MATRICES_ONLY */
+
+/* ---- many matrices ---- */
+
+#if V_N > 1
+#if defined(V_MT)
+#define V_SQRT(x) ((vecr)V_SQRT_I((V_MT)(x)))
+#else
+static HOT_INLINE vecr v_sqrt(vecr x)
+{
+    for (int l = 0; l < V_N; l++) {
+        x[l] = SQRT(x[l]);
+    }
+    return x;
+}
+#define V_SQRT(x) v_sqrt(x)
+#endif
+
+/* wrap_pi lane by lane (the same operations, selected instead of branched). */
+static HOT_INLINE vecr wrap_pi_v(vecr a)
+{
+    const vecr pi = V_C(PI_HI);
+    const vecr down = (a - V_C(TWOPI_HI)) - V_C(TWOPI_LO);
+    const vecr up = (a + V_C(TWOPI_HI)) + V_C(TWOPI_LO);
+    a = V_SEL(a > pi, down, V_SEL(a < -pi, up, a));
+    return V_SEL((a > pi) | (a <= -pi), pi, a);
+}
+
+/* The angle members phi, theta, psi, combo lie next to each other from the
+ * start of ANGLES (the lane stores below write them as one 4 R block). */
+typedef char
+    angles_block_check[(offsetof(ANGLES, phi) == 0 && offsetof(ANGLES, theta) == sizeof(R) &&
+                        offsetof(ANGLES, psi) == 2 * sizeof(R) &&
+                        offsetof(ANGLES, combo) == 3 * sizeof(R))
+                           ? 1
+                           : -1];
+
+#if defined(__AVX__) && V_N == 8 && R_BYTES == 4
+/* m[k] lane l = t[9 l + k]: entries 0-3 and 4-7 of matrices l and l + 4 in
+ * the two halves, transposed 4 x 4 in each; entry 8 lane by lane. */
+static HOT_INLINE void transpose_half(const R *t, int k, vecr *m)
+{
+    /* written out: in a loop GCC keeps the four rows on the stack */
+    const __m256 r0 = _mm256_loadu2_m128(t + 36 + k, t + k);
+    const __m256 r1 = _mm256_loadu2_m128(t + 45 + k, t + 9 + k);
+    const __m256 r2 = _mm256_loadu2_m128(t + 54 + k, t + 18 + k);
+    const __m256 r3 = _mm256_loadu2_m128(t + 63 + k, t + 27 + k);
+    const __m256 t0 = _mm256_unpacklo_ps(r0, r1); /* 00 10 01 11 */
+    const __m256 t1 = _mm256_unpacklo_ps(r2, r3); /* 20 30 21 31 */
+    const __m256 t2 = _mm256_unpackhi_ps(r0, r1); /* 02 12 03 13 */
+    const __m256 t3 = _mm256_unpackhi_ps(r2, r3); /* 22 32 23 33 */
+    m[0] = (vecr)_mm256_shuffle_ps(t0, t1, 0x44);
+    m[1] = (vecr)_mm256_shuffle_ps(t0, t1, 0xEE);
+    m[2] = (vecr)_mm256_shuffle_ps(t2, t3, 0x44);
+    m[3] = (vecr)_mm256_shuffle_ps(t2, t3, 0xEE);
+}
+
+static HOT_INLINE void load_lanes(const R *t, vecr m[9])
+{
+    transpose_half(t, 0, m);
+    transpose_half(t, 4, m + 4);
+    const vecr m8 = {t[8], t[17], t[26], t[35], t[44], t[53], t[62], t[71]};
+    m[8] = m8;
+}
+
+/* phi, theta, psi, combo of lane l into out[l] as one 16-byte block (the
+ * inverse transpose), then lock (from the masks) and alt = 0. */
+static HOT_INLINE void store_lanes(vecr phi, vecr theta, vecr psi, vecr combo, vecm lock_m,
+                                   vecr sigma, ANGLES *out)
+{
+    const __m256 t0 = _mm256_unpacklo_ps((__m256)phi, (__m256)theta);
+    const __m256 t1 = _mm256_unpacklo_ps((__m256)psi, (__m256)combo);
+    const __m256 t2 = _mm256_unpackhi_ps((__m256)phi, (__m256)theta);
+    const __m256 t3 = _mm256_unpackhi_ps((__m256)psi, (__m256)combo);
+    const __m256 b[4] = {_mm256_shuffle_ps(t0, t1, 0x44), _mm256_shuffle_ps(t0, t1, 0xEE),
+                         _mm256_shuffle_ps(t2, t3, 0x44), _mm256_shuffle_ps(t2, t3, 0xEE)};
+    for (int l = 0; l < 4; l++) {
+        _mm_storeu_ps((float *)(void *)&out[l], _mm256_castps256_ps128(b[l]));
+        _mm_storeu_ps((float *)(void *)&out[l + 4], _mm256_extractf128_ps(b[l], 1));
+    }
+    const unsigned lk = (unsigned)V_MASKBITS(lock_m);
+    const unsigned pos = (unsigned)V_MASKBITS(sigma > V_C(0.0));
+    for (int l = 0; l < V_N; l++) {
+        out[l].lock = (lk >> l) & 1u ? ((pos >> l) & 1u ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF)
+                                     : CARDAN_LOCK_NONE;
+        out[l].alt = 0;
+    }
+}
+#else
+static HOT_INLINE void load_lanes(const R *t, vecr m[9])
+{
+    for (int k = 0; k < 9; k++) {
+        for (int l = 0; l < V_N; l++) {
+            m[k][l] = t[9 * l + k];
+        }
+    }
+}
+
+static HOT_INLINE void store_lanes(vecr phi, vecr theta, vecr psi, vecr combo, vecm lock_m,
+                                   vecr sigma, ANGLES *out)
+{
+    for (int l = 0; l < V_N; l++) {
+        out[l].phi = phi[l];
+        out[l].theta = theta[l];
+        out[l].psi = psi[l];
+        out[l].combo = combo[l];
+        out[l].lock =
+            lock_m[l] ? (sigma[l] > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF) : CARDAN_LOCK_NONE;
+        out[l].alt = 0;
+    }
+}
+#endif
+
+/*
+ * V_N matrices, one per lane (lane l: t + 9 l), through the per-call path's
+ * operations: its rotation check (the deviations of rotation_deviation in
+ * its order) and extract() for one sequence, lane by lane, so every lane has
+ * the bits that cardan_angles_from_matrix gives.  Returns the lanes that
+ * passed as exact rotations (bit l); the others are left to the per-call path.
+ */
+static HOT_INLINE unsigned extract_lanes(const cardan_seq_info *si, const R *t, ANGLES *out,
+                                         ANGLES *alt)
+{
+    vecr m[9];
+    load_lanes(t, m);
+    const vecr *kc = kernel_consts;
+    V_OPAQUE(kc);
+    const vecr one = kc[KC_ONE];
+    const vecr d0 = ((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]) - one;
+    const vecr d1 = ((m[3] * m[3] + m[4] * m[4]) + m[5] * m[5]) - one;
+    const vecr d2 = (m[0] * m[3] + m[1] * m[4]) + m[2] * m[5];
+    const vecr d3 = (m[1] * m[5] - m[2] * m[4]) - m[6];
+    const vecr d4 = (m[2] * m[3] - m[0] * m[5]) - m[7];
+    const vecr d5 = (m[0] * m[4] - m[1] * m[3]) - m[8];
+    /* exact lanes: every deviation within 8 eps (a NaN fails its comparison) */
+    const vecr e8 = kc[KC_EXACT];
+    const vecm ex = (V_ABS(d0) <= e8) & (V_ABS(d1) <= e8) & (V_ABS(d2) <= e8) & (V_ABS(d3) <= e8) &
+                    (V_ABS(d4) <= e8) & (V_ABS(d5) <= e8);
+#if defined(V_MASKBITS)
+    const unsigned done = (unsigned)V_MASKBITS(ex);
+#else
+    unsigned done = 0;
+    for (int l = 0; l < V_N; l++) {
+        done |= ex[l] ? 1u << l : 0u;
+    }
+#endif
+    if (done == 0) {
+        return 0;
+    }
+#define MV(r, c) m[si->idx[3 * (r) + (c)]]
+    const R e = (R)si->parity;
+    const R fy = si->euler ? K(1.0) : e;
+    const R fx = si->euler ? e : K(1.0);
+    vecr sigma;
+    vecr small;
+    vecr ys[4];
+    vecr xs[4];
+    if (!si->euler) {
+        const vecr s = MV(2, 0);
+        const vecr a = MV(2, 1);
+        const vecr b = MV(2, 2);
+        small = V_SQRT(a * a + b * b);
+        sigma = V_SEL(s == V_C(0.0), V_C(-fy), V_OR(one, (vecr)((vecm)s & V_SIGNBITS)));
+        ys[0] = V_C(fy) * s;
+        xs[0] = small;
+        ys[1] = V_C(-fy) * a;
+        xs[1] = b;
+        ys[2] = V_C(-fy) * MV(1, 0);
+        xs[2] = MV(0, 0);
+        ys[3] = V_C(e) * (MV(1, 2) + sigma * MV(0, 1));
+        xs[3] = MV(1, 1) - sigma * MV(0, 2);
+    } else {
+        const vecr c = MV(0, 0);
+        const vecr a = MV(0, 1);
+        const vecr b = MV(0, 2);
+        small = V_SQRT(a * a + b * b);
+        sigma = V_SEL(c >= V_C(0.0), one, -one);
+        ys[0] = small;
+        xs[0] = c;
+        ys[1] = a;
+        xs[1] = V_C(-fx) * b;
+        ys[2] = MV(1, 0);
+        xs[2] = V_C(fx) * MV(2, 0);
+        ys[3] = V_C(e) * (MV(1, 2) - sigma * MV(2, 1));
+        xs[3] = MV(1, 1) + sigma * MV(2, 2);
+    }
+#undef MV
+    const vecr theta = atan2_v(ys[0], xs[0]);
+    const vecr r1 = atan2_v(ys[1], xs[1]);
+    const vecr r2 = atan2_v(ys[2], xs[2]);
+    const vecr combo = atan2_v(ys[3], xs[3]);
+    /* extract(): at the lock psi = 0 and phi = combo; far from it both
+     * directly; near it phi from the combination */
+    const vecm lock_m = small <= V_C(LOCK_THR);
+    const vecm far_m = small >= V_C(0.125);
+    const vecr near_phi = wrap_pi_v(combo - sigma * r2) + V_C(0.0);
+    const vecr phi = V_SEL(lock_m, combo, V_SEL(far_m, r1, near_phi));
+    const vecr psi = V_SEL(lock_m, V_C(0.0), r2);
+    if (done == (1u << V_N) - 1 && alt == NULL) {
+        store_lanes(phi, theta, psi, combo, lock_m, sigma, out);
+        return done;
+    }
+    for (int l = 0; l < V_N; l++) {
+        if (done & (1u << l)) {
+            const cardan_lock kind = sigma[l] > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
+            put_angles(si->euler, phi[l], theta[l], psi[l], combo[l],
+                       lock_m[l] ? kind : CARDAN_LOCK_NONE, &out[l], alt != NULL ? &alt[l] : NULL);
+        }
+    }
+    return done;
+}
+#endif
+
+/* the per-call extraction for the matrices the lanes leave (this object's,
+ * or, in a matrices-only object, the one it names), and the many-matrix
+ * entry (under its _sse2 name in an object whose public entry dispatches) */
+#if defined(CARDAN_MATRICES_ONLY)
+#define ANGLES_ENTRY_1 CARDAN_MATRICES_ONE
+#elif defined(CARDAN_AVX2_DISPATCH)
+#define ANGLES_ENTRY_1 cardan_angles_from_matrix_sse2
+#else
+#define ANGLES_ENTRY_1 FN(cardan_angles_from_matrix)
+#endif
+#if defined(CARDAN_AVX2_DISPATCH) || defined(CARDAN_AVX2_MATRICES)
+#define MATRICES_ENTRY FN(cardan_angles_from_matrices_sse2)
+#else
+#define MATRICES_ENTRY FN(cardan_angles_from_matrices)
+#endif
+cardan_status MATRICES_ENTRY(cardan_seq seq, size_t n, const R *t, ANGLES *out, ANGLES *alt,
+                             cardan_status *st)
+{
+    if (!seq_ok(seq) || (n > 0 && (t == NULL || out == NULL))) {
+        return CARDAN_ERR_ARG;
+    }
+    cardan_status first = CARDAN_OK;
+    size_t i = 0;
+#if V_N > 1
+    static const cardan_seq_info seq_const[CARDAN_SEQ_COUNT] = CARDAN_SEQ_TABLE_INIT;
+    for (; i + V_N <= n; i += V_N) {
+        const R *ti = t + 9 * i;
+        ANGLES *ai = alt != NULL ? alt + i : NULL;
+        unsigned done;
+        switch (seq) {
+#define SEQ_CASE(s)                                                                                \
+    case s:                                                                                        \
+        done = extract_lanes(&seq_const[s], ti, out + i, ai);                                      \
+        break
+            SEQ_CASE(CARDAN_XYZ);
+            SEQ_CASE(CARDAN_XZY);
+            SEQ_CASE(CARDAN_YXZ);
+            SEQ_CASE(CARDAN_YZX);
+            SEQ_CASE(CARDAN_ZXY);
+            SEQ_CASE(CARDAN_ZYX);
+            SEQ_CASE(CARDAN_XYX);
+            SEQ_CASE(CARDAN_XZX);
+            SEQ_CASE(CARDAN_YXY);
+            SEQ_CASE(CARDAN_YZY);
+            SEQ_CASE(CARDAN_ZXZ);
+            SEQ_CASE(CARDAN_ZYZ);
+#undef SEQ_CASE
+        default:
+            done = 0;
+            break;
+        }
+        for (size_t l = 0; l < V_N; l++) {
+            cardan_status s = CARDAN_OK;
+            if (!(done & (1u << l))) {
+                /* not a rotation to working precision: the per-call path
+                 * (nearest rotation, or the error) */
+                s = ANGLES_ENTRY_1(seq, ti + 9 * l, out + i + l, ai != NULL ? ai + l : NULL);
+            }
+            if (st != NULL) {
+                st[i + l] = s;
+            }
+            if (first == CARDAN_OK) {
+                first = s;
+            }
+        }
+    }
+#endif
+    for (; i < n; i++) {
+        const cardan_status s =
+            ANGLES_ENTRY_1(seq, t + 9 * i, out + i, alt != NULL ? alt + i : NULL);
+        if (st != NULL) {
+            st[i] = s;
+        }
+        if (first == CARDAN_OK) {
+            first = s;
+        }
+    }
+    return first;
+}
+#undef MATRICES_ENTRY
+#undef ANGLES_ENTRY_1
+
+#if defined(CARDAN_AVX2_DISPATCH) || defined(CARDAN_AVX2_MATRICES)
+cardan_status FN(cardan_angles_from_matrices)(cardan_seq seq, size_t n, const R *t, ANGLES *out,
+                                              ANGLES *alt, cardan_status *st)
+{
+    if (__builtin_cpu_supports("avx2")) {
+        return FN(cardan_angles_from_matrices_avx2)(seq, n, t, out, alt, st);
+    }
+    return FN(cardan_angles_from_matrices_sse2)(seq, n, t, out, alt, st);
+}
+#endif
+
+#if !defined(CARDAN_MATRICES_ONLY)
 
 cardan_status FN(cardan_matrix_from_angles)(cardan_seq seq, R phi, R theta, R psi, R t[9])
 {
@@ -1514,3 +1856,5 @@ cardan_status FN(cardan_tracker_update_angles)(TRACKER *tr, const ANGLES *canon,
     track(tr, canon, out);
     return CARDAN_OK;
 }
+
+#endif /* !CARDAN_MATRICES_ONLY */

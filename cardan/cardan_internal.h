@@ -59,6 +59,21 @@ cardan_status cardan_angles_from_matrix_sse2(cardan_seq seq, const double t[9], 
                                              cardan_angles *alt);
 cardan_status cardan_angles_from_matrix_avx2(cardan_seq seq, const double t[9], cardan_angles *out,
                                              cardan_angles *alt);
+/* The same pair for cardan_angles_from_matrices. */
+cardan_status cardan_angles_from_matrices_sse2(cardan_seq seq, size_t n, const double *t,
+                                               cardan_angles *out, cardan_angles *alt,
+                                               cardan_status *st);
+cardan_status cardan_angles_from_matrices_avx2(cardan_seq seq, size_t n, const double *t,
+                                               cardan_angles *out, cardan_angles *alt,
+                                               cardan_status *st);
+/* The float pair behind cardan_angles_from_matrices_f on x86-64 (cardan_float.c
+ * with CARDAN_AVX2_MATRICES): SSE2, four lanes, and AVX2, eight (cardan_float_avx2.c). */
+cardan_status cardan_angles_from_matrices_sse2_f(cardan_seq seq, size_t n, const float *t,
+                                                 cardan_angles_f *out, cardan_angles_f *alt,
+                                                 cardan_status *st);
+cardan_status cardan_angles_from_matrices_avx2_f(cardan_seq seq, size_t n, const float *t,
+                                                 cardan_angles_f *out, cardan_angles_f *alt,
+                                                 cardan_status *st);
 /* The same pair for cardan_angles_from_quat. */
 cardan_status cardan_angles_from_quat_sse2(cardan_seq seq, const double q[4], cardan_angles *out,
                                            cardan_angles *alt);

@@ -1629,6 +1629,159 @@ static void test_any_input_gives_a_status(void)
     test_figure("random bit patterns", "200000 matrices, %ld accepted as rotations", ok);
 }
 
+/* ---- many matrices: the single call's statuses and bits ---- */
+
+enum { MANY_N = 4099 }; /* not a multiple of any lane count */
+
+/* Matrix k of the mixed set: rotations, near and at the lock, axis-aligned
+ * (exact 0 and -0 and 1 entries), noisy, random bits, NaN and infinity; the
+ * families are shuffled so that the lanes of one block mix. */
+static void many_matrix(int s, double t[9])
+{
+    const int euler = seq_names[s][0] == seq_names[s][2];
+    const uint64_t family = rng_next() % 7;
+    ld a[3];
+    ld m[3][3];
+    random_angles(euler, family == 1 ? powl(10.0L, -(ld)(1 + rng_next() % 15)) : 0, a);
+    if (family == 2) {
+        for (int i = 0; i < 3; i++) {
+            a[i] = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
+        }
+    }
+    ref_matrix(seq_names[s], a[0], a[1], a[2], m);
+    for (int i = 0; i < 9; i++) {
+        t[i] = (double)m[i / 3][i % 3];
+        if (family == 2) {
+            /* exact entries; zeros of either sign */
+            t[i] = fabs(t[i]) < 0.5 ? ((rng_next() & 1u) ? 0.0 : -0.0) : (t[i] > 0 ? 1.0 : -1.0);
+        }
+    }
+    if (family == 3) {
+        t[rng_next() % 9] += (double)rng_uniform(-1, 1) * pow(10.0, -(double)(3 + rng_next() % 12));
+    } else if (family == 4) {
+        for (int i = 0; i < 9; i++) {
+            t[i] = random_bits_double();
+        }
+    } else if (family == 5) {
+        t[rng_next() % 9] = (rng_next() & 1u) ? NAN : -INFINITY;
+    }
+}
+
+/*
+ * MANY_CHECK(R, ANGLES, ONE, MANY): the many-matrix entry MANY against the
+ * single call ONE on every matrix of tm (MANY_N of them): the whole set with
+ * alt and st, then 300 windows (any start, 0..40 long) without them, each
+ * output prefilled so that untouched (failed) entries compare too; the
+ * return value is the first failed matrix's status.  Counts the mismatches.
+ */
+#define MANY_CHECK(name, R, ANGLES, ONE, MANY)                                                     \
+    static long name(cardan_seq seq, const R *tm, ANGLES *o1, ANGLES *a1, ANGLES *o2, ANGLES *a2,  \
+                     cardan_status *st)                                                            \
+    {                                                                                              \
+        long bad = 0;                                                                              \
+        const size_t bytes = sizeof(ANGLES) * MANY_N;                                              \
+        ANGLES pat;                                                                                \
+        memset(&pat, 0x5A, sizeof pat);                                                            \
+        memset(o1, 0x5A, bytes);                                                                   \
+        memset(a1, 0x5A, bytes);                                                                   \
+        memset(o2, 0x5A, bytes);                                                                   \
+        memset(a2, 0x5A, bytes);                                                                   \
+        cardan_status first = CARDAN_OK;                                                           \
+        long st_bad = 0;                                                                           \
+        const cardan_status got = MANY(seq, MANY_N, tm, o2, a2, st);                               \
+        for (size_t k = 0; k < MANY_N; k++) {                                                      \
+            const cardan_status s1 = ONE(seq, tm + 9 * k, &o1[k], &a1[k]);                         \
+            first = first == CARDAN_OK ? s1 : first;                                               \
+            st_bad += st[k] != s1;                                                                 \
+        }                                                                                          \
+        bad +=                                                                                     \
+            st_bad + (got != first) + (memcmp(o1, o2, bytes) != 0) + (memcmp(a1, a2, bytes) != 0); \
+        for (int w = 0; w < 300; w++) {                                                            \
+            const size_t off = (size_t)(rng_next() % (MANY_N - 40));                               \
+            const size_t len = (size_t)(rng_next() % 41);                                          \
+            memset(o2, 0x5A, bytes);                                                               \
+            cardan_status wfirst = CARDAN_OK;                                                      \
+            for (size_t k = off; k < off + len; k++) {                                             \
+                wfirst = wfirst == CARDAN_OK ? st[k] : wfirst;                                     \
+            }                                                                                      \
+            bad += MANY(seq, len, tm + 9 * off, o2 + off, NULL, NULL) != wfirst;                   \
+            bad += memcmp(o1 + off, o2 + off, sizeof(ANGLES) * len) != 0;                          \
+            bad += memcmp(o2 + off + len, &pat, sizeof pat) != 0; /* past the end: untouched */    \
+        }                                                                                          \
+        return bad;                                                                                \
+    }
+
+MANY_CHECK(many_check_d, double, cardan_angles, cardan_angles_from_matrix,
+           cardan_angles_from_matrices)
+MANY_CHECK(many_check_f, float, cardan_angles_f, cardan_angles_from_matrix_f,
+           cardan_angles_from_matrices_f)
+#if defined(CARDAN_TEST_AVX2)
+MANY_CHECK(many_check_d_sse2, double, cardan_angles, cardan_angles_from_matrix,
+           cardan_angles_from_matrices_sse2)
+MANY_CHECK(many_check_d_avx2, double, cardan_angles, cardan_angles_from_matrix,
+           cardan_angles_from_matrices_avx2)
+MANY_CHECK(many_check_f_sse2, float, cardan_angles_f, cardan_angles_from_matrix_f,
+           cardan_angles_from_matrices_sse2_f)
+MANY_CHECK(many_check_f_avx2, float, cardan_angles_f, cardan_angles_from_matrix_f,
+           cardan_angles_from_matrices_avx2_f)
+#endif
+
+static void test_matrices_same_bits(void)
+{
+    static double td[9 * MANY_N];
+    static float tf[9 * MANY_N];
+    static cardan_angles d1[MANY_N], d2[MANY_N], d3[MANY_N], d4[MANY_N];
+    static cardan_angles_f f1[MANY_N], f2[MANY_N], f3[MANY_N], f4[MANY_N];
+    static cardan_status st[MANY_N];
+    long bad = 0;
+    long failed = 0;
+    long objects = 2;
+    for (int s = 0; s < 12; s++) {
+        const cardan_seq seq = seq_of(s);
+        for (size_t k = 0; k < MANY_N; k++) {
+            many_matrix(s, td + 9 * k);
+        }
+        for (size_t i = 0; i < 9 * MANY_N; i++) {
+            tf[i] = (float)td[i];
+        }
+        bad += many_check_d(seq, td, d1, d2, d3, d4, st);
+        for (size_t k = 0; k < MANY_N; k++) {
+            failed += st[k] != CARDAN_OK;
+        }
+        bad += many_check_f(seq, tf, f1, f2, f3, f4, st);
+#if defined(CARDAN_TEST_AVX2)
+        bad += many_check_d_sse2(seq, td, d1, d2, d3, d4, st);
+        bad += many_check_f_sse2(seq, tf, f1, f2, f3, f4, st);
+        objects = 4;
+        if (__builtin_cpu_supports("avx2")) {
+            objects = 6;
+            bad += many_check_d_avx2(seq, td, d1, d2, d3, d4, st);
+            bad += many_check_f_avx2(seq, tf, f1, f2, f3, f4, st);
+        }
+#endif
+    }
+    CHECK(bad == 0, "%ld mismatches between the many-matrix entries and the single call", bad);
+    /* argument errors; n = 0 needs no arrays */
+    double t[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    CHECK(cardan_angles_from_matrices((cardan_seq)12, 1, t, d1, NULL, NULL) == CARDAN_ERR_ARG &&
+              cardan_angles_from_matrices(CARDAN_XYZ, 1, NULL, d1, NULL, NULL) == CARDAN_ERR_ARG &&
+              cardan_angles_from_matrices(CARDAN_XYZ, 1, t, NULL, NULL, NULL) == CARDAN_ERR_ARG &&
+              cardan_angles_from_matrices(CARDAN_XYZ, 0, NULL, NULL, NULL, NULL) == CARDAN_OK &&
+              cardan_angles_from_matrices_f((cardan_seq)-1, 1, tf, f1, NULL, NULL) ==
+                  CARDAN_ERR_ARG &&
+              cardan_angles_from_matrices_f(CARDAN_XYZ, 0, NULL, NULL, NULL, NULL) == CARDAN_OK,
+          "argument errors");
+#if defined(CARDAN_TEST_AVX2)
+    if (objects < 6) {
+        test_skip("this CPU has no AVX2: the AVX2 many-matrix objects were not run");
+    }
+#endif
+    test_figure("many matrices",
+                "12 x %d mixed matrices (%ld failing) through %ld entries (double, float%s), "
+                "%ld mismatches",
+                MANY_N, failed, objects, objects > 2 ? ", their SSE2 and AVX2 objects" : "", bad);
+}
+
 #if defined(CARDAN_TEST_AVX2)
 /* ---- x86-64: the AVX2 object gives the SSE2 object's bits ---- */
 
@@ -1757,6 +1910,7 @@ static const test_case cases[] = {
     TEST(test_rates),
     TEST(test_seq_names),
     TEST(test_any_input_gives_a_status),
+    TEST(test_matrices_same_bits),
 #if defined(CARDAN_TEST_AVX2)
     TEST(test_avx2_same_bits),
 #endif
