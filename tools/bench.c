@@ -66,9 +66,25 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-enum { V_NAIVE, V_DOUBLE, V_FLOAT, V_QDOUBLE, V_QFLOAT, V_FIXED, V_QFIXED, V_COUNT };
-static const char *const vname[V_COUNT] = {"naive",      "double", "float",     "quat_double",
-                                           "quat_float", "fixed",  "quat_fixed"};
+enum {
+    V_NAIVE,
+    V_DOUBLE,
+    V_FLOAT,
+    V_BDOUBLE,
+    V_BFLOAT,
+    V_QDOUBLE,
+    V_QFLOAT,
+    V_FIXED,
+    V_QFIXED,
+    V_COUNT
+};
+static const char *const vname[V_COUNT] = {"naive",        "double",      "float",
+                                           "double_batch", "float_batch", "quat_double",
+                                           "quat_float",   "fixed",       "quat_fixed"};
+
+/* cardan_angles_from_matrices(_f) a block at a time (the caller's buffer
+ * stays in cache), phi copied out as the per-call loops do */
+enum { BATCH = 1024 };
 
 int main(int argc, char **argv)
 {
@@ -153,6 +169,28 @@ int main(int argc, char **argv)
                 out[3 * k] = (double)a.phi;
             }
             ns[V_FLOAT][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k += BATCH) {
+                static cardan_angles a[BATCH];
+                const long m = n - k < BATCH ? n - k : BATCH;
+                (void)cardan_angles_from_matrices(seq, (size_t)m, td + 9 * k, a, NULL, NULL);
+                for (long j = 0; j < m; j++) {
+                    out[3 * (k + j)] = a[j].phi;
+                }
+            }
+            ns[V_BDOUBLE][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k += BATCH) {
+                static cardan_angles_f a[BATCH];
+                const long m = n - k < BATCH ? n - k : BATCH;
+                (void)cardan_angles_from_matrices_f(seq, (size_t)m, tf + 9 * k, a, NULL, NULL);
+                for (long j = 0; j < m; j++) {
+                    out[3 * (k + j)] = (double)a[j].phi;
+                }
+            }
+            ns[V_BFLOAT][r] = (now_ns() - t0) / (double)n;
             sink += out[3 * (n - 1)];
             t0 = now_ns();
             for (long k = 0; k < n; k++) {
