@@ -1234,8 +1234,9 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
         up += 1u;
     }
     /* den in [2^30, 2^31), num <= den; (num / 2^15) R < 2^31.01 */
-    const uint32_t k0 = ((((num >> 15) * recip_tab[(den >> 22) & 0xFFu]) >> 23) + 1u) >> 1;
-    const uint32_t k = k0 > 128u ? 128u : k0; /* defensive: k0 <= round(128.25) = 128 */
+    /* k <= 128: for each seed index the largest num >> 15 (num = den) gives at most 128
+     * (test_fixed checks all 256 indices) */
+    const uint32_t k = ((((num >> 15) * recip_tab[(den >> 22) & 0xFFu]) >> 23) + 1u) >> 1;
     const int32_t y = bam_from_u32((num << 7) - k * den);
     const uint32_t x = den + ((k * (num >> 6)) >> 1); /* [2^30, 2^32) */
     const unsigned xs = x >= 0x80000000u ? 1u : 0u;

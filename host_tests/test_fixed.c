@@ -1900,7 +1900,18 @@ static void test_quat_tables(void)
             CHECK(0, "i %d: recip %u want %lld, qrc 0x%08X want 0x%08llX", i, rt[i], r, qr[i], q);
         }
     }
-    test_figure("quaternion kernel tables", "129 + 129 + 256 + 256 entries, %d differ", bad);
+    /* quat_octant's table step k = round((num >> 15) R / 2^24) indexes qatan_tab and qlen_tab
+     * unclamped: for every seed index (den >> 22 = 256 + i) the largest num >> 15 (num = den
+     * at the top of the interval) must give k <= 128 */
+    unsigned kmax = 0;
+    for (uint32_t i = 0; i < 256u; i++) {
+        const uint32_t top = ((256u + i) << 7) + 127u;
+        const unsigned k = (unsigned)((((top * rt[i]) >> 23) + 1u) >> 1);
+        kmax = k > kmax ? k : kmax;
+    }
+    CHECK(kmax <= 128u, "table step up to %u (tables end at 128)", kmax);
+    test_figure("quaternion kernel tables",
+                "129 + 129 + 256 + 256 entries, %d differ; largest table step %u", bad, kmax);
 }
 
 /* The kernel at (num, den): its angle error (rad) and length error (input units). */
