@@ -1416,13 +1416,41 @@ cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], ca
     return CARDAN_OK;
 }
 
-cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], cardan_angles_q *out,
-                                          cardan_angles_q *alt)
+/*
+ * The Q30 entry's Eulerian form when some |component| is at least 2^30 (components of
+ * exactly +-1, or not a unit quaternion): out of line, so that the usual path runs straight.
+ */
+CARDAN_FIXED_NOINLINE static void quat_q30_wide(const cardan_seq_info *si, int32_t w, int32_t xi,
+                                                int32_t xj, int32_t xk, int32_t r[4])
 {
-    if (!seq_ok(seq) || q == NULL || out == NULL) {
-        return CARDAN_ERR_ARG;
+    /* in 64 bits, |v| <= 2^32: the same left shift when |v| < 2^31, else a right shift by
+     * one or two bits, which truncates every magnitude alike (q and -q stay symmetric) */
+    const int64_t ek = si->parity < 0 ? -(int64_t)xk : xk;
+    int64_t v[4];
+    if (si->euler) {
+        v[0] = w;
+        v[1] = xi;
+        v[2] = xj;
+        v[3] = ek;
+    } else {
+        v[0] = (int64_t)w - xj;
+        v[1] = (int64_t)xi - ek;
+        v[2] = (int64_t)xj + w;
+        v[3] = ek + xi;
     }
-    const cardan_seq_info *si = &cardan_seq_table[seq];
+    const uint64_t mx = abs64(v[0]) | abs64(v[1]) | abs64(v[2]) | abs64(v[3]);
+    const unsigned bl = bitlen64(mx); /* >= 31: some |component| is at least 2^30 */
+    for (unsigned m = 0; m < 4u; m++) {
+        const uint64_t u = abs64(v[m]);
+        const int32_t a = (int32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
+        r[m] = v[m] < 0 ? -a : a;
+    }
+}
+
+/* cardan_angles_from_quat_q30 for one sequence (arguments checked). */
+CARDAN_FIXED_NOINLINE static cardan_status quat_q30(const cardan_seq_info *si, const int32_t q[4],
+                                                    cardan_angles_q *out, cardan_angles_q *alt)
+{
     const int32_t w = q[0];
     const int32_t xi = q[1 + si->p[0]];
     const int32_t xj = q[1 + si->p[1]];
@@ -1462,31 +1490,19 @@ cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], ca
         r[2] = bam_from_u32((uint32_t)r[2] << sh);
         r[3] = bam_from_u32((uint32_t)r[3] << sh);
     } else {
-        /* in 64 bits, |v| <= 2^32: the same left shift when |v| < 2^31, else a right shift by
-         * one or two bits, which truncates every magnitude alike (q and -q stay symmetric) */
-        const int64_t ek = si->parity < 0 ? -(int64_t)xk : xk;
-        int64_t v[4];
-        if (si->euler) {
-            v[0] = w;
-            v[1] = xi;
-            v[2] = xj;
-            v[3] = ek;
-        } else {
-            v[0] = (int64_t)w - xj;
-            v[1] = (int64_t)xi - ek;
-            v[2] = (int64_t)xj + w;
-            v[3] = ek + xi;
-        }
-        const uint64_t mx = abs64(v[0]) | abs64(v[1]) | abs64(v[2]) | abs64(v[3]);
-        const unsigned bl = bitlen64(mx); /* >= 31: some |component| is at least 2^30 */
-        for (unsigned m = 0; m < 4u; m++) {
-            const uint64_t u = abs64(v[m]);
-            const int32_t a = (int32_t)(bl > 31u ? u >> (bl - 31u) : u << (31u - bl));
-            r[m] = v[m] < 0 ? -a : a;
-        }
+        quat_q30_wide(si, w, xi, xj, xk, r);
     }
     quat_angles(si, r, out, alt);
     return CARDAN_OK;
+}
+
+cardan_status cardan_angles_from_quat_q30(cardan_seq seq, const int32_t q[4], cardan_angles_q *out,
+                                          cardan_angles_q *alt)
+{
+    if (!seq_ok(seq) || q == NULL || out == NULL) {
+        return CARDAN_ERR_ARG;
+    }
+    return quat_q30(&cardan_seq_table[seq], q, out, alt);
 }
 
 /* ---- joints from matrices ---- */
