@@ -810,6 +810,21 @@ typedef char
                            ? 1
                            : -1];
 
+#if defined(__AVX__)
+/* lock (from the lock mask and the sign of sigma, as extract() decides it) and alt = 0 of
+ * each lane's out[l]. */
+static HOT_INLINE void store_locks(vecm lock_m, vecr sigma, ANGLES *out)
+{
+    const unsigned lk = (unsigned)V_MASKBITS(lock_m);
+    const unsigned pos = (unsigned)V_MASKBITS(sigma > V_C(0.0));
+    for (int l = 0; l < V_N; l++) {
+        out[l].lock = (lk >> l) & 1u ? ((pos >> l) & 1u ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF)
+                                     : CARDAN_LOCK_NONE;
+        out[l].alt = 0;
+    }
+}
+#endif
+
 #if defined(__AVX__) && V_N == 8 && R_BYTES == 4
 /* m[k] lane l = t[9 l + k]: entries 0-3 and 4-7 of matrices l and l + 4 in
  * the two halves, transposed 4 x 4 in each; entry 8 lane by lane. */
@@ -853,13 +868,42 @@ static HOT_INLINE void store_lanes(vecr phi, vecr theta, vecr psi, vecr combo, v
         _mm_storeu_ps((float *)(void *)&out[l], _mm256_castps256_ps128(b[l]));
         _mm_storeu_ps((float *)(void *)&out[l + 4], _mm256_extractf128_ps(b[l], 1));
     }
-    const unsigned lk = (unsigned)V_MASKBITS(lock_m);
-    const unsigned pos = (unsigned)V_MASKBITS(sigma > V_C(0.0));
-    for (int l = 0; l < V_N; l++) {
-        out[l].lock = (lk >> l) & 1u ? ((pos >> l) & 1u ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF)
-                                     : CARDAN_LOCK_NONE;
-        out[l].alt = 0;
+    store_locks(lock_m, sigma, out);
+}
+#elif defined(__AVX__) && V_N == 4 && R_BYTES == 8
+/* The same for four doubles: entries 0-3 and 4-7 of the four matrices
+ * transposed 4 x 4; entry 8 lane by lane. */
+static HOT_INLINE void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, vecr *m)
+{
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1); /* 00 10 02 12 */
+    const __m256d t1 = _mm256_unpackhi_pd(r0, r1); /* 01 11 03 13 */
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3); /* 20 30 22 32 */
+    const __m256d t3 = _mm256_unpackhi_pd(r2, r3); /* 21 31 23 33 */
+    m[0] = (vecr)_mm256_permute2f128_pd(t0, t2, 0x20);
+    m[1] = (vecr)_mm256_permute2f128_pd(t1, t3, 0x20);
+    m[2] = (vecr)_mm256_permute2f128_pd(t0, t2, 0x31);
+    m[3] = (vecr)_mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+static HOT_INLINE void load_lanes(const R *t, vecr m[9])
+{
+    transpose4(_mm256_loadu_pd(t), _mm256_loadu_pd(t + 9), _mm256_loadu_pd(t + 18),
+               _mm256_loadu_pd(t + 27), m);
+    transpose4(_mm256_loadu_pd(t + 4), _mm256_loadu_pd(t + 13), _mm256_loadu_pd(t + 22),
+               _mm256_loadu_pd(t + 31), m + 4);
+    const vecr m8 = {t[8], t[17], t[26], t[35]};
+    m[8] = m8;
+}
+
+static HOT_INLINE void store_lanes(vecr phi, vecr theta, vecr psi, vecr combo, vecm lock_m,
+                                   vecr sigma, ANGLES *out)
+{
+    vecr b[4];
+    transpose4((__m256d)phi, (__m256d)theta, (__m256d)psi, (__m256d)combo, b);
+    for (int l = 0; l < 4; l++) {
+        _mm256_storeu_pd((double *)(void *)&out[l], (__m256d)b[l]);
     }
+    store_locks(lock_m, sigma, out);
 }
 #else
 static HOT_INLINE void load_lanes(const R *t, vecr m[9])
