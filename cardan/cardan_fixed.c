@@ -1197,6 +1197,17 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
 {
     unsigned up = 0u;   /* left shift applied */
     unsigned down = 0u; /* right shift applied */
+#if CARDAN_FIXED_CLZ && !CARDAN_FIXED_BRANCHY
+    {
+        /* hosts: the same shifts as the branches below, without mispredicted branches (den >
+         * 0); on Arm the branches count fewer instructions for most inputs */
+        const unsigned lz = (unsigned)__builtin_clz(den);
+        up = lz > 1u ? lz - 1u : 0u;
+        down = lz == 0u ? 1u : 0u;
+        den = (den << up) >> down;
+        num = (num << up) >> down;
+    }
+#else
     if (den >= 0x80000000u) {
         den >>= 1;
         num >>= 1;
@@ -1233,6 +1244,7 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
         num <<= 1;
         up += 1u;
     }
+#endif
     /* den in [2^30, 2^31), num <= den; (num / 2^15) R < 2^31.01 */
     /* k <= 128: for each seed index the largest num >> 15 (num = den) gives at most 128
      * (test_fixed checks all 256 indices) */
@@ -1305,10 +1317,16 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_atan(int32_t y, int32_t x, uint32_t *
         *len = 0u;
         return 0u;
     }
+#if CARDAN_FIXED_BRANCHY
     if (ay > ax) {
         return octant_out(quat_octant(ax, ay, len), 1, sg);
     }
     return octant_out(quat_octant(ay, ax, len), 0, sg);
+#else
+    /* a select, not a branch: which component is larger is a coin toss */
+    const int sw = ay > ax;
+    return octant_out(quat_octant(sw ? ax : ay, sw ? ay : ax, len), sw, sg);
+#endif
 }
 
 /*
@@ -1333,8 +1351,14 @@ CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const in
     const uint32_t hm = quat_atan(v[3], v[2], &len2);
     /* theta' / 2 = atan2(H2, H1) in [0, pi/2], BAM32 [0, 2^30] (H1, H2 not both 0) */
     int upper = len2 > len1;
+#if CARDAN_FIXED_BRANCHY
     const uint32_t half =
         upper ? 0x40000000u - quat_octant(len1, len2, NULL) : quat_octant(len2, len1, NULL);
+#else
+    /* selects (upper is a coin toss) */
+    const uint32_t ho = quat_octant(upper ? len1 : len2, upper ? len2 : len1, NULL);
+    const uint32_t half = upper ? 0x40000000u - ho : ho;
+#endif
     if ((upper ? len2 - len1 : len1 - len2) <= QUAT_TIE_BAND) {
         /* near theta' = pi/2 the rounded lengths may be in either order: the exact squares
          * decide (each below 2^62), a tie giving the lower lock as in the matrix path */
