@@ -1040,6 +1040,18 @@ static HOT_INLINE unsigned extract_lanes(const cardan_seq_info *si, const R *t, 
 #else
 #define ANGLES_ENTRY_1 FN(cardan_angles_from_matrix)
 #endif
+/* Matrix k's status into st[k] (st may be NULL) and, if it is the first error, *first. */
+static HOT_INLINE void note_status(cardan_status s, size_t k, cardan_status *st,
+                                   cardan_status *first)
+{
+    if (st != NULL) {
+        st[k] = s;
+    }
+    if (*first == CARDAN_OK) {
+        *first = s;
+    }
+}
+
 #if defined(CARDAN_AVX2_DISPATCH) || defined(CARDAN_AVX2_MATRICES)
 #define MATRICES_ENTRY FN(cardan_angles_from_matrices_sse2)
 #else
@@ -1088,24 +1100,14 @@ cardan_status MATRICES_ENTRY(cardan_seq seq, size_t n, const R *t, ANGLES *out, 
                  * (nearest rotation, or the error) */
                 s = ANGLES_ENTRY_1(seq, ti + 9 * l, out + i + l, ai != NULL ? ai + l : NULL);
             }
-            if (st != NULL) {
-                st[i + l] = s;
-            }
-            if (first == CARDAN_OK) {
-                first = s;
-            }
+            note_status(s, i + l, st, &first);
         }
     }
 #endif
     for (; i < n; i++) {
         const cardan_status s =
             ANGLES_ENTRY_1(seq, t + 9 * i, out + i, alt != NULL ? alt + i : NULL);
-        if (st != NULL) {
-            st[i] = s;
-        }
-        if (first == CARDAN_OK) {
-            first = s;
-        }
+        note_status(s, i, st, &first);
     }
     return first;
 }
