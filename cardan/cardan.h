@@ -190,6 +190,8 @@ cardan_status cardan_angles_from_matrix_f(cardan_seq seq, const float t[9], card
  * Returns CARDAN_ERR_ARG for an invalid seq or NULL t or out (n > 0), else
  * the error of the first matrix that failed, or CARDAN_OK if none did; a
  * failed matrix leaves its out[i] and alt[i] untouched and the rest go on.
+ * t must not overlap out, alt or st (results are stored before some
+ * matrices of the same block are read).
  */
 cardan_status cardan_angles_from_matrices(cardan_seq seq, size_t n, const double *t,
                                           cardan_angles *out, cardan_angles *alt,

@@ -34,6 +34,7 @@
  *   ATAN_POLY(X)  the coefficients of P, X(c) each, highest degree first:
  *              atan(u) = u + u^3 P(u^2) for |u| <= tan(pi/8)
  */
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -777,7 +778,16 @@ cardan_status FN(cardan_angles_from_matrix)(cardan_seq seq, const R t[9], ANGLES
 
 /* ---- many matrices ---- */
 
-#if V_N > 1
+/* The lanes repeat the single call's scalar steps (its square root, its wrap) in vectors:
+ * the same bits only where scalar arithmetic rounds to R as the vectors do (FLT_EVAL_METHOD
+ * 0; not, e.g., x87 arithmetic beside SSE2 vectors), else the single call for every matrix. */
+#if V_N > 1 && defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+#define MANY_LANES 1
+#else
+#define MANY_LANES 0
+#endif
+
+#if MANY_LANES
 #if defined(V_MT)
 #define V_SQRT(x) ((vecr)V_SQRT_I((V_MT)(x)))
 #else
@@ -1065,7 +1075,7 @@ cardan_status MATRICES_ENTRY(cardan_seq seq, size_t n, const R *t, ANGLES *out, 
     }
     cardan_status first = CARDAN_OK;
     size_t i = 0;
-#if V_N > 1
+#if MANY_LANES
     static const cardan_seq_info seq_const[CARDAN_SEQ_COUNT] = CARDAN_SEQ_TABLE_INIT;
     for (; i + V_N <= n; i += V_N) {
         const R *ti = t + 9 * i;
@@ -1113,6 +1123,7 @@ cardan_status MATRICES_ENTRY(cardan_seq seq, size_t n, const R *t, ANGLES *out, 
 }
 #undef MATRICES_ENTRY
 #undef ANGLES_ENTRY_1
+#undef MANY_LANES
 
 #if defined(CARDAN_AVX2_DISPATCH) || defined(CARDAN_AVX2_MATRICES)
 cardan_status FN(cardan_angles_from_matrices)(cardan_seq seq, size_t n, const R *t, ANGLES *out,

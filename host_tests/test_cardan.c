@@ -11,11 +11,9 @@
 #include <string.h>
 
 #include "cardan.h"
+#include "cardan_internal.h" /* the sequence table; the SSE2/AVX2 objects' entries */
 #include "reference.h"
 #include "testlib.h"
-#if defined(CARDAN_TEST_AVX2)
-#include "cardan_internal.h"
-#endif
 
 static const char *const seq_names[12] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX",
                                           "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"};
@@ -1647,6 +1645,22 @@ static void many_matrix(int s, double t[9])
         for (int i = 0; i < 3; i++) {
             a[i] = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
         }
+    } else if (family == 6) {
+        /* |cos theta| (Cardanian) or |sin theta| (Eulerian) at a threshold of the extraction
+         * (the double or float lock threshold, or 0.125 where phi stops coming from the
+         * combination), exactly or up to 4 ulps off; phi a quarter-turn multiple, so that
+         * the pair that gives it is (0, +-that value) exactly */
+        static const double thr[3] = {CARDAN_LOCK_THRESHOLD, (double)CARDAN_LOCK_THRESHOLD_F,
+                                      0.125};
+        double sm = thr[rng_next() % 3];
+        const int k = (int)(rng_next() % 9) - 4;
+        for (int i = 0; i < (k < 0 ? -k : k); i++) {
+            sm = nextafter(sm, k < 0 ? 0.0 : 1.0);
+        }
+        const ld th = euler ? asinl((ld)sm) : acosl((ld)sm);
+        const int other = (int)(rng_next() & 1u);
+        a[1] = euler ? (other ? REF_PI - th : th) : (other ? -th : th);
+        a[0] = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
     }
     ref_matrix(seq_names[s], a[0], a[1], a[2], m);
     for (int i = 0; i < 9; i++) {
@@ -1654,6 +1668,8 @@ static void many_matrix(int s, double t[9])
         if (family == 2) {
             /* exact entries; zeros of either sign */
             t[i] = fabs(t[i]) < 0.5 ? ((rng_next() & 1u) ? 0.0 : -0.0) : (t[i] > 0 ? 1.0 : -1.0);
+        } else if (family == 6 && fabs(t[i]) < 1e-18) {
+            t[i] = (rng_next() & 1u) ? 0.0 : -0.0; /* the long double pi's residue */
         }
     }
     if (family == 3) {
@@ -1667,16 +1683,41 @@ static void many_matrix(int s, double t[9])
     }
 }
 
+/* 1 when the extraction's |cos theta| (Cardanian) or |sin theta| (Eulerian) of t, computed as
+ * it computes it, is one of its thresholds exactly (in double, or in float for tf). */
+static int at_threshold(int s, const double *t, const float *tf)
+{
+    const cardan_seq_info *si = &cardan_seq_table[s];
+    const int r = si->euler ? 0 : 2;
+    const double a = CARDAN_M(si, t, r, 1);
+    const double b = CARDAN_M(si, t, r, 2);
+    const double sd = sqrt(a * a + b * b);
+    const float af = CARDAN_M(si, tf, r, 1);
+    const float bf = CARDAN_M(si, tf, r, 2);
+    const float sf = sqrtf(af * af + bf * bf);
+    return sd == CARDAN_LOCK_THRESHOLD || sd == 0.125 || sf == CARDAN_LOCK_THRESHOLD_F ||
+           sf == 0.125f;
+}
+
+/* a and b (angle structs of either precision) alike member by member, bits of the angles */
+#define SAME_ANGLES(a, b)                                                                          \
+    (memcmp(&(a).phi, &(b).phi, sizeof(a).phi) == 0 &&                                             \
+     memcmp(&(a).theta, &(b).theta, sizeof(a).theta) == 0 &&                                       \
+     memcmp(&(a).psi, &(b).psi, sizeof(a).psi) == 0 &&                                             \
+     memcmp(&(a).combo, &(b).combo, sizeof(a).combo) == 0 && (a).lock == (b).lock &&               \
+     (a).alt == (b).alt)
+
 /*
  * MANY_CHECK(R, ANGLES, ONE, MANY): the many-matrix entry MANY against the
  * single call ONE on every matrix of tm (MANY_N of them): the whole set with
- * alt and st, then 300 windows (any start, 0..40 long) without them, each
- * output prefilled so that untouched (failed) entries compare too; the
- * return value is the first failed matrix's status.  Counts the mismatches.
+ * alt and st, then 300 windows (any start, 0..40 long) with or without alt
+ * and st, each output prefilled so that untouched (failed) entries compare
+ * too, and the entries just before and after a window untouched; the return
+ * value is the first failed matrix's status.  Counts the mismatches.
  */
 #define MANY_CHECK(name, R, ANGLES, ONE, MANY)                                                     \
     static long name(cardan_seq seq, const R *tm, ANGLES *o1, ANGLES *a1, ANGLES *o2, ANGLES *a2,  \
-                     cardan_status *st)                                                            \
+                     cardan_status *st, cardan_status *st2)                                        \
     {                                                                                              \
         long bad = 0;                                                                              \
         const size_t bytes = sizeof(ANGLES) * MANY_N;                                              \
@@ -1687,26 +1728,36 @@ static void many_matrix(int s, double t[9])
         memset(o2, 0x5A, bytes);                                                                   \
         memset(a2, 0x5A, bytes);                                                                   \
         cardan_status first = CARDAN_OK;                                                           \
-        long st_bad = 0;                                                                           \
         const cardan_status got = MANY(seq, MANY_N, tm, o2, a2, st);                               \
         for (size_t k = 0; k < MANY_N; k++) {                                                      \
             const cardan_status s1 = ONE(seq, tm + 9 * k, &o1[k], &a1[k]);                         \
             first = first == CARDAN_OK ? s1 : first;                                               \
-            st_bad += st[k] != s1;                                                                 \
+            bad += st[k] != s1 || !SAME_ANGLES(o1[k], o2[k]) || !SAME_ANGLES(a1[k], a2[k]);        \
         }                                                                                          \
-        bad +=                                                                                     \
-            st_bad + (got != first) + (memcmp(o1, o2, bytes) != 0) + (memcmp(a1, a2, bytes) != 0); \
+        bad += got != first;                                                                       \
         for (int w = 0; w < 300; w++) {                                                            \
             const size_t off = (size_t)(rng_next() % (MANY_N - 40));                               \
             const size_t len = (size_t)(rng_next() % 41);                                          \
+            const int with_alt = (int)(rng_next() & 1u);                                           \
+            const int with_st = (int)(rng_next() & 1u);                                            \
             memset(o2, 0x5A, bytes);                                                               \
+            memset(a2, 0x5A, bytes);                                                               \
             cardan_status wfirst = CARDAN_OK;                                                      \
             for (size_t k = off; k < off + len; k++) {                                             \
                 wfirst = wfirst == CARDAN_OK ? st[k] : wfirst;                                     \
+                st2[k] = (cardan_status)99;                                                        \
             }                                                                                      \
-            bad += MANY(seq, len, tm + 9 * off, o2 + off, NULL, NULL) != wfirst;                   \
-            bad += memcmp(o1 + off, o2 + off, sizeof(ANGLES) * len) != 0;                          \
-            bad += memcmp(o2 + off + len, &pat, sizeof pat) != 0; /* past the end: untouched */    \
+            bad += MANY(seq, len, tm + 9 * off, o2 + off, with_alt ? a2 + off : NULL,              \
+                        with_st ? st2 + off : NULL) != wfirst;                                     \
+            for (size_t k = off; k < off + len; k++) {                                             \
+                bad += !SAME_ANGLES(o1[k], o2[k]);                                                 \
+                bad += with_alt && !SAME_ANGLES(a1[k], a2[k]);                                     \
+                bad += st2[k] != (with_st ? st[k] : (cardan_status)99);                            \
+            }                                                                                      \
+            /* just before and just after the window: untouched */                                 \
+            bad += off > 0 && (!SAME_ANGLES(o2[off - 1], pat) || !SAME_ANGLES(a2[off - 1], pat));  \
+            bad += !SAME_ANGLES(o2[off + len], pat) || !SAME_ANGLES(a2[off + len], pat);           \
+            bad += !with_alt && len > 0 && !SAME_ANGLES(a2[off], pat);                             \
         }                                                                                          \
         return bad;                                                                                \
     }
@@ -1733,8 +1784,10 @@ static void test_matrices_same_bits(void)
     static cardan_angles d1[MANY_N], d2[MANY_N], d3[MANY_N], d4[MANY_N];
     static cardan_angles_f f1[MANY_N], f2[MANY_N], f3[MANY_N], f4[MANY_N];
     static cardan_status st[MANY_N];
+    static cardan_status st2[MANY_N];
     long bad = 0;
     long failed = 0;
+    long at_thr = 0;
     long objects = 2;
     for (int s = 0; s < 12; s++) {
         const cardan_seq seq = seq_of(s);
@@ -1744,19 +1797,20 @@ static void test_matrices_same_bits(void)
         for (size_t i = 0; i < 9 * MANY_N; i++) {
             tf[i] = (float)td[i];
         }
-        bad += many_check_d(seq, td, d1, d2, d3, d4, st);
+        bad += many_check_d(seq, td, d1, d2, d3, d4, st, st2);
         for (size_t k = 0; k < MANY_N; k++) {
             failed += st[k] != CARDAN_OK;
+            at_thr += at_threshold(s, td + 9 * k, tf + 9 * k);
         }
-        bad += many_check_f(seq, tf, f1, f2, f3, f4, st);
+        bad += many_check_f(seq, tf, f1, f2, f3, f4, st, st2);
 #if defined(CARDAN_TEST_AVX2)
-        bad += many_check_d_sse2(seq, td, d1, d2, d3, d4, st);
-        bad += many_check_f_sse2(seq, tf, f1, f2, f3, f4, st);
+        bad += many_check_d_sse2(seq, td, d1, d2, d3, d4, st, st2);
+        bad += many_check_f_sse2(seq, tf, f1, f2, f3, f4, st, st2);
         objects = 4;
         if (__builtin_cpu_supports("avx2")) {
             objects = 6;
-            bad += many_check_d_avx2(seq, td, d1, d2, d3, d4, st);
-            bad += many_check_f_avx2(seq, tf, f1, f2, f3, f4, st);
+            bad += many_check_d_avx2(seq, td, d1, d2, d3, d4, st, st2);
+            bad += many_check_f_avx2(seq, tf, f1, f2, f3, f4, st, st2);
         }
 #endif
     }
@@ -1776,10 +1830,12 @@ static void test_matrices_same_bits(void)
         test_skip("this CPU has no AVX2: the AVX2 many-matrix objects were not run");
     }
 #endif
+    CHECK(at_thr > 1000, "only %ld matrices at a threshold exactly", at_thr);
     test_figure("many matrices",
-                "12 x %d mixed matrices (%ld failing) through %ld entries (double, float%s), "
-                "%ld mismatches",
-                MANY_N, failed, objects, objects > 2 ? ", their SSE2 and AVX2 objects" : "", bad);
+                "12 x %d mixed matrices (%ld failing, %ld at a lock or near-lock threshold "
+                "exactly) through %ld entries (double, float%s), %ld mismatches",
+                MANY_N, failed, at_thr, objects, objects > 2 ? ", their SSE2 and AVX2 objects" : "",
+                bad);
 }
 
 #if defined(CARDAN_TEST_AVX2)
