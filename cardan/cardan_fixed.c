@@ -1292,6 +1292,12 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
 
 uint32_t cardan_fixed_test_octant(uint32_t num, uint32_t den, uint32_t *mag)
 {
+    /* the kernel's own contract (0 < den, num <= den), which its callers keep, checked for
+     * the test hook (outside it the table index could pass 128) */
+    if (den == 0u || num > den) {
+        *mag = 0u;
+        return 0u;
+    }
     return quat_octant(num, den, mag);
 }
 

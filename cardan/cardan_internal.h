@@ -84,7 +84,7 @@ cardan_status cardan_angles_from_quat_avx2(cardan_seq seq, const double q[4], ca
  * Test access to the fixed-point quaternion path's atan2 (cardan_fixed.c), for
  * host_tests/test_fixed.c: the kernel, the angle of (den, num) for 0 <= num <=
  * den, 0 < den < 2^32, in BAM32 [0, 2^29] and its length in *mag (not NULL);
- * and its tables (129, 129, 256 and 256 entries).
+ * 0 and 0 outside that domain; and its tables (129, 129, 256 and 256 entries).
  */
 uint32_t cardan_fixed_test_octant(uint32_t num, uint32_t den, uint32_t *mag);
 void cardan_fixed_test_tables(const uint32_t **qatan, const uint32_t **qlen, const uint32_t **qrc,
