@@ -131,6 +131,13 @@ static void pair_update(pair *p, uint64_t t_us, const double g[3], const double 
     p->st_q = fusion_update_q(&p->q, t_us, gq, aq);
 }
 
+/* One 200 Hz sample (sample k at 1 s + 5 ms k) into both filters; 1 when both took it. */
+static int pair_step(pair *p, uint32_t k, const double g[3], const double a[3])
+{
+    pair_update(p, 1000000u + 5000u * (uint64_t)k, g, a);
+    return p->st_f == FUSION_OK && p->st_q == FUSION_OK;
+}
+
 static void quat_f(const pair *p, double q[4])
 {
     int i;
@@ -598,7 +605,7 @@ static void run_offset(const double q0[4], const double off[3], int moving_start
             g[j] = wb[j] + off[j] + noise(&seed, 0.002);
             a[j] = acc_scale * (a[j] + acc_zero_g[j]) + noise(&seed, acc_noise_amp);
         }
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        pair_step(&p, k, g, a);
         if (p.st_f == FUSION_PENDING && p.st_q == FUSION_PENDING) {
             continue;
         }
@@ -866,8 +873,7 @@ static void test_ramped_acceleration(void)
                 ax = amax * (t_end - t) / ramp;
             }
             const double a[3] = {ax, 0, 1};
-            pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
-            if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+            if (!pair_step(&p, k, bias, a)) {
                 continue;
             }
             if (fabs(sqrt(1.0 + ax * ax) - 1.0) >= 0.06 && (p.f.at_rest || p.q.at_rest)) {
@@ -911,8 +917,7 @@ static void test_steady_curve(void)
         const int turn = t >= 2.0 && t < 17.0;
         const double g[3] = {bias[0], bias[1], bias[2] + (turn ? 0.3 : 0.0)};
         const double a[3] = {turn ? 0.46 : 0.0, 0, 1};
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
-        if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+        if (!pair_step(&p, k, g, a)) {
             continue;
         }
         rest_in_turn += turn && (p.f.at_rest || p.q.at_rest);
@@ -947,8 +952,7 @@ static void test_gref_follows_drift(void)
         const double t = k / 200.0;
         const double drift = t < 2.0 ? 0.0 : 0.06 * (t - 2.0) / 60.0;
         const double a[3] = {0, 0, 1.0 + drift};
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
-        if (p.st_f != FUSION_OK || p.st_q != FUSION_OK) {
+        if (!pair_step(&p, k, bias, a)) {
             continue;
         }
         if (t >= 1.0) {
@@ -1109,7 +1113,7 @@ static void test_offset_and_orientation_change(void)
                 g[j] = b0[j] + (j == 1 ? rate : 0.0) + (j == 2 ? dz : 0.0) + noise(&seed, 0.002);
                 a[j] = u[j] + zg[j] + noise(&seed, 0.003);
             }
-            pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+            pair_step(&p, k, g, a);
             if (t >= 4.0 && t_rest < 0.0 && p.f.at_rest && p.q.at_rest) {
                 t_rest = t - 4.0;
             }
@@ -1157,7 +1161,7 @@ static void test_turn_after_moving_start(void)
         const double wob = t < 1.0 ? 0.5 * sin(2.0 * PI * 2.0 * t) : 0.0;
         const double g[3] = {bias[0] + wob, bias[1], bias[2] + (turn ? 0.3 : 0.0)};
         const double a[3] = {0, turn ? 0.4 : 0.0, 1};
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        pair_step(&p, k, g, a);
         if (t >= 16.0 && t_rest < 0.0 && p.f.at_rest && p.q.at_rest) {
             t_rest = t - 16.0;
         }
@@ -1194,7 +1198,7 @@ static void test_no_recentring(void)
                     a[2] = 1.0 + 0.1 * sin(2.0 * PI * 5.0 * t);
                 }
             }
-            pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, a);
+            pair_step(&p, k, bias, a);
             if (p.st_f == FUSION_OK && p.st_q == FUSION_OK) {
                 dev = fmax(dev, pair_gref_err(&p, 1.0));
             }
@@ -1356,7 +1360,7 @@ static void test_motion_not_rest(void)
                 g[1] = off[1];
                 g[2] = off[2] + w; /* about the vertical: the accelerometer stays */
             }
-            pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+            pair_step(&p, k, g, a);
             if (t >= 1.05 && t < 5.0) { /* the first 50 ms turn slower than rest_gyro */
                 rest_seen |= p.f.at_rest | p.q.at_rest;
                 for (j = 0; j < 3; j++) {
@@ -1396,7 +1400,7 @@ static void test_offset_change(void)
         if (t >= 2.0) {
             memcpy(g, off, sizeof(g));
         }
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        pair_step(&p, k, g, a);
         if (t >= 2.05 && t < 2.0 + 5.0) {
             early |= p.f.at_rest | p.q.at_rest;
         }
@@ -1452,7 +1456,7 @@ static void test_bias_clamp_ramp(void)
         double qq[4];
         int j;
         double n2 = 0;
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, g, a);
+        pair_step(&p, k, g, a);
         if (p.st_f == FUSION_PENDING) {
             continue;
         }
@@ -1538,7 +1542,7 @@ static int run_linear_acc(double ax, double dur_s, double *tilt_f, double *tilt_
         const double a_still[3] = {0, 0, 1};
         const double a_acc[3] = {ax, 0, 1};
         int accel = k >= 200u * 2u;
-        pair_update(&p, 1000000u + 5000u * (uint64_t)k, bias, accel ? a_acc : a_still);
+        pair_step(&p, k, bias, accel ? a_acc : a_still);
         if (k + 1u < c.init_samples) {
             ok &= p.st_f == FUSION_PENDING && p.st_q == FUSION_PENDING;
             continue;
