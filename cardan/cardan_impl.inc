@@ -634,6 +634,16 @@ static HOT_INLINE void put_angles(int euler, R phi, R theta, R psi, R combo, car
     }
 }
 
+/* The lock flag: none, or (locked) the combination the nearest lock determines, phi + psi
+ * for sigma > 0 (extract()'s sign of that lock), else phi - psi. */
+static HOT_INLINE cardan_lock lock_of(int locked, R sigma)
+{
+    if (!locked) {
+        return CARDAN_LOCK_NONE;
+    }
+    return sigma > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
+}
+
 #if !defined(CARDAN_MATRICES_ONLY)
 /* Angles of a prepared rotation m (no checks). */
 static HOT_INLINE void extract(const cardan_seq_info *si, const R m[9], ANGLES *out, ANGLES *alt)
@@ -692,12 +702,11 @@ static HOT_INLINE void extract(const cardan_seq_info *si, const R m[9], ANGLES *
     atan2_4(ys, xs, r);
     const R theta = r[0];
     const R combo = r[3];
-    const cardan_lock kind = sigma > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
     cardan_lock lock = CARDAN_LOCK_NONE;
     R phi;
     R psi;
     if (small <= LOCK_THR) {
-        lock = kind;
+        lock = lock_of(1, sigma);
         psi = K(0.0);
         phi = combo;
     } else if (small >= K(0.125)) {
@@ -820,20 +829,15 @@ typedef char
                            ? 1
                            : -1];
 
-#if defined(__AVX__)
-/* lock (from the lock mask and the sign of sigma, as extract() decides it) and alt = 0 of
- * each lane's out[l]. */
+/* lock (from the lock mask and sigma, as extract() decides it) and alt = 0 of each lane's
+ * out[l]. */
 static HOT_INLINE void store_locks(vecm lock_m, vecr sigma, ANGLES *out)
 {
-    const unsigned lk = (unsigned)V_MASKBITS(lock_m);
-    const unsigned pos = (unsigned)V_MASKBITS(sigma > V_C(0.0));
     for (int l = 0; l < V_N; l++) {
-        out[l].lock = (lk >> l) & 1u ? ((pos >> l) & 1u ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF)
-                                     : CARDAN_LOCK_NONE;
+        out[l].lock = lock_of(lock_m[l] != 0, sigma[l]);
         out[l].alt = 0;
     }
 }
-#endif
 
 #if defined(__AVX__) && V_N == 8 && R_BYTES == 4
 /* m[k] lane l = t[9 l + k]: entries 0-3 and 4-7 of matrices l and l + 4 in
@@ -933,10 +937,8 @@ static HOT_INLINE void store_lanes(vecr phi, vecr theta, vecr psi, vecr combo, v
         out[l].theta = theta[l];
         out[l].psi = psi[l];
         out[l].combo = combo[l];
-        out[l].lock =
-            lock_m[l] ? (sigma[l] > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF) : CARDAN_LOCK_NONE;
-        out[l].alt = 0;
     }
+    store_locks(lock_m, sigma, out);
 }
 #endif
 
@@ -1031,9 +1033,8 @@ static HOT_INLINE unsigned extract_lanes(const cardan_seq_info *si, const R *t, 
     }
     for (int l = 0; l < V_N; l++) {
         if (done & (1u << l)) {
-            const cardan_lock kind = sigma[l] > K(0.0) ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
             put_angles(si->euler, phi[l], theta[l], psi[l], combo[l],
-                       lock_m[l] ? kind : CARDAN_LOCK_NONE, &out[l], alt != NULL ? &alt[l] : NULL);
+                       lock_of(lock_m[l] != 0, sigma[l]), &out[l], alt != NULL ? &alt[l] : NULL);
         }
     }
     return done;
