@@ -173,6 +173,21 @@ typedef struct {
 cardan_status cardan_angles_from_matrix_q30(cardan_seq seq, const int32_t t[9],
                                             cardan_angles_q *out, cardan_angles_q *alt);
 
+/**
+ * cardan_angles_from_matrix_q30 for n matrices: t holds 9 n entries (matrix i
+ * at t + 9 i), out[i] (and alt[i] when alt is not NULL) its angles, bit for
+ * bit those of the single call, and st[i] (when st is not NULL) its status.
+ * Returns CARDAN_ERR_ARG for an invalid seq or NULL t or out (n > 0), else
+ * the error of the first matrix that failed, or CARDAN_OK; a failed matrix
+ * leaves out[i] and alt[i] untouched and the rest go on.  On x86-64 CPUs with
+ * AVX2 eight matrices at a time in vector lanes (for host simulation of
+ * recorded series); elsewhere a loop over the single call.  t must not
+ * overlap out, alt or st.
+ */
+cardan_status cardan_angles_from_matrices_q30(cardan_seq seq, size_t n, const int32_t *t,
+                                              cardan_angles_q *out, cardan_angles_q *alt,
+                                              cardan_status *st);
+
 /* ---- quaternions ---- */
 
 /**

@@ -7,6 +7,13 @@
 # $^ picks them up).
 FIXED_SRCS := cardan/cardan_fixed.c cardan/cardan_fixed_host.c
 FIXED_HDRS := cardan/cardan_fixed.h cardan/cardan_fixed_host.h
+# x86-64: eight AVX2 lanes for cardan_angles_from_matrices_q30, chosen at run
+# time (CARDAN_X86_64 from cardan.mk).
+ifneq ($(CARDAN_X86_64),)
+FIXED_SRCS += cardan/cardan_fixed_avx2.c
+$(BUILD)/obj/cardan/cardan_fixed_avx2.o: CARDAN_OBJ_FLAGS := -mavx2
+$(BUILD)/obj/cardan/cardan_fixed.o: CARDAN_OBJ_FLAGS := -DCARDAN_FIXED_AVX2
+endif
 FIXED_OBJS := $(FIXED_SRCS:%.c=$(BUILD)/obj/%.o)
 CARDAN_OBJS += $(FIXED_OBJS)
 CARDAN_HDRS += $(FIXED_HDRS)
@@ -15,9 +22,10 @@ $(LIBCARDAN): $(FIXED_OBJS)
 TEST_BINS += $(BUILD)/tests/test_fixed
 
 $(BUILD)/tests/test_fixed: host_tests/test_fixed.c host_tests/testlib.h host_tests/reference.h \
-		$(FIXED_HDRS) $(LIBCARDAN)
+		host_tests/many_check.h $(FIXED_HDRS) cardan/cardan_fixed_internal.h $(LIBCARDAN)
 	@mkdir -p $(dir $@)
-	$(CC) $(HOST_CFLAGS) -Icardan $< $(LIBCARDAN) -lm $(LDFLAGS_SAN) -o $@
+	$(CC) $(HOST_CFLAGS) $(if $(CARDAN_X86_64),-DCARDAN_TEST_AVX2) -Icardan $< $(LIBCARDAN) -lm \
+	  $(LDFLAGS_SAN) -o $@
 
 # Cortex-M0 check: the integer sources (and the sequence table they use)
 # built with arm-none-eabi-gcc for a core without FPU must not reference any

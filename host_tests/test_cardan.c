@@ -12,6 +12,7 @@
 
 #include "cardan.h"
 #include "cardan_internal.h" /* the sequence table; the SSE2/AVX2 objects' entries */
+#include "many_check.h"
 #include "reference.h"
 #include "testlib.h"
 
@@ -1629,8 +1630,6 @@ static void test_any_input_gives_a_status(void)
 
 /* ---- many matrices: the single call's statuses and bits ---- */
 
-enum { MANY_N = 4099 }; /* not a multiple of any lane count */
-
 /* Matrix k of the mixed set: rotations, near and at the lock, axis-aligned
  * (exact 0 and -0 and 1 entries), noisy, random bits, NaN and infinity; the
  * families are shuffled so that the lanes of one block mix. */
@@ -1698,69 +1697,6 @@ static int at_threshold(int s, const double *t, const float *tf)
     return sd == CARDAN_LOCK_THRESHOLD || sd == 0.125 || sf == CARDAN_LOCK_THRESHOLD_F ||
            sf == 0.125f;
 }
-
-/* a and b (angle structs of either precision) alike member by member, bits of the angles */
-#define SAME_ANGLES(a, b)                                                                          \
-    (memcmp(&(a).phi, &(b).phi, sizeof(a).phi) == 0 &&                                             \
-     memcmp(&(a).theta, &(b).theta, sizeof(a).theta) == 0 &&                                       \
-     memcmp(&(a).psi, &(b).psi, sizeof(a).psi) == 0 &&                                             \
-     memcmp(&(a).combo, &(b).combo, sizeof(a).combo) == 0 && (a).lock == (b).lock &&               \
-     (a).alt == (b).alt)
-
-/*
- * MANY_CHECK(R, ANGLES, ONE, MANY): the many-matrix entry MANY against the
- * single call ONE on every matrix of tm (MANY_N of them): the whole set with
- * alt and st, then 300 windows (any start, 0..40 long) with or without alt
- * and st, each output prefilled so that untouched (failed) entries compare
- * too, and the entries just before and after a window untouched; the return
- * value is the first failed matrix's status.  Counts the mismatches.
- */
-#define MANY_CHECK(name, R, ANGLES, ONE, MANY)                                                     \
-    static long name(cardan_seq seq, const R *tm, ANGLES *o1, ANGLES *a1, ANGLES *o2, ANGLES *a2,  \
-                     cardan_status *st, cardan_status *st2)                                        \
-    {                                                                                              \
-        long bad = 0;                                                                              \
-        const size_t bytes = sizeof(ANGLES) * MANY_N;                                              \
-        ANGLES pat;                                                                                \
-        memset(&pat, 0x5A, sizeof pat);                                                            \
-        memset(o1, 0x5A, bytes);                                                                   \
-        memset(a1, 0x5A, bytes);                                                                   \
-        memset(o2, 0x5A, bytes);                                                                   \
-        memset(a2, 0x5A, bytes);                                                                   \
-        cardan_status first = CARDAN_OK;                                                           \
-        const cardan_status got = MANY(seq, MANY_N, tm, o2, a2, st);                               \
-        for (size_t k = 0; k < MANY_N; k++) {                                                      \
-            const cardan_status s1 = ONE(seq, tm + 9 * k, &o1[k], &a1[k]);                         \
-            first = first == CARDAN_OK ? s1 : first;                                               \
-            bad += st[k] != s1 || !SAME_ANGLES(o1[k], o2[k]) || !SAME_ANGLES(a1[k], a2[k]);        \
-        }                                                                                          \
-        bad += got != first;                                                                       \
-        for (int w = 0; w < 300; w++) {                                                            \
-            const size_t off = (size_t)(rng_next() % (MANY_N - 40));                               \
-            const size_t len = (size_t)(rng_next() % 41);                                          \
-            const int with_alt = (int)(rng_next() & 1u);                                           \
-            const int with_st = (int)(rng_next() & 1u);                                            \
-            memset(o2, 0x5A, bytes);                                                               \
-            memset(a2, 0x5A, bytes);                                                               \
-            cardan_status wfirst = CARDAN_OK;                                                      \
-            for (size_t k = off; k < off + len; k++) {                                             \
-                wfirst = wfirst == CARDAN_OK ? st[k] : wfirst;                                     \
-                st2[k] = (cardan_status)99;                                                        \
-            }                                                                                      \
-            bad += MANY(seq, len, tm + 9 * off, o2 + off, with_alt ? a2 + off : NULL,              \
-                        with_st ? st2 + off : NULL) != wfirst;                                     \
-            for (size_t k = off; k < off + len; k++) {                                             \
-                bad += !SAME_ANGLES(o1[k], o2[k]);                                                 \
-                bad += with_alt && !SAME_ANGLES(a1[k], a2[k]);                                     \
-                bad += st2[k] != (with_st ? st[k] : (cardan_status)99);                            \
-            }                                                                                      \
-            /* just before and just after the window: untouched */                                 \
-            bad += off > 0 && (!SAME_ANGLES(o2[off - 1], pat) || !SAME_ANGLES(a2[off - 1], pat));  \
-            bad += !SAME_ANGLES(o2[off + len], pat) || !SAME_ANGLES(a2[off + len], pat);           \
-            bad += !with_alt && len > 0 && !SAME_ANGLES(a2[off], pat);                             \
-        }                                                                                          \
-        return bad;                                                                                \
-    }
 
 MANY_CHECK(many_check_d, double, cardan_angles, cardan_angles_from_matrix,
            cardan_angles_from_matrices)

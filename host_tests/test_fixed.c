@@ -18,7 +18,9 @@
 #include "cardan.h"
 #include "cardan_fixed.h"
 #include "cardan_fixed_host.h"
+#include "cardan_fixed_internal.h" /* the many-matrix entry's loop and AVX2 lanes */
 #include "cardan_internal.h"
+#include "many_check.h"
 #include "reference.h"
 #include "testlib.h"
 
@@ -2011,6 +2013,167 @@ static void test_quat_kernel(void)
     CHECK(bad == 0, "%d vectors beyond the kernel's documented bounds", bad);
 }
 
+/* ---- many matrices: the single call's statuses and bits ---- */
+
+/* The nearest Q30 integer to v (for the entries the threshold family sets). */
+static int32_t q30_near(ld v)
+{
+    return (int32_t)llroundl(v);
+}
+
+/*
+ * Matrix k of the mixed Q30 set: rotations, near and at the lock, quarter
+ * turns (exact 0 and +-2^30 entries), |sin theta| (Cardanian) or |cos theta|
+ * (Eulerian) at FAST_MAX and a few LSB off, |cos theta| or |sin theta| near
+ * the lock threshold, phi at odd multiples of pi/4 (rows with equal
+ * components), one entry moved by up to 2^21 LSB (the Newton-Schulz path and
+ * beyond the tolerance), random bits, entries just beyond 1 + tol, and
+ * vectors whose larger component lies just below a power of two (the
+ * normalisations' edges); the families shuffled so that the lanes of one
+ * block mix.
+ */
+static void many_matrix_q30(int s, int32_t m[9])
+{
+    const int eu = is_euler(s);
+    const uint64_t family = rng_next() % 10;
+    ld phi = rng_range(-REF_PI, REF_PI);
+    ld psi = rng_range(-REF_PI, REF_PI);
+    ld theta = eu ? rng_range(0, REF_PI) : rng_range(-REF_PI / 2, REF_PI / 2);
+    const int upper = (int)(rng_next() & 1u);
+    const ld sgn = (rng_next() & 1u) ? 1.0L : -1.0L;
+    if (family == 1) {
+        /* near the lock, or at it */
+        const int k = (int)(rng_next() % 10);
+        theta = lock_theta(s, upper) + (k == 9 ? 0.0L : sgn * powl(10.0L, -(ld)(k + 1)));
+    } else if (family == 2) {
+        phi = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
+        psi = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
+        theta =
+            eu ? (ld)(rng_next() % 3) * REF_PI / 2 : (ld)((int)(rng_next() % 3) - 1) * REF_PI / 2;
+    } else if (family == 3) {
+        /* the entry that decides psi's path (Cardanian t31 = sin theta, Eulerian t11 =
+         * cos theta) at FAST_MAX + d */
+        const ld v = ((ld)FAST_MAX + (ld)((int)(rng_next() % 7) - 3)) / 1073741824.0L;
+        theta = eu ? (sgn > 0 ? acosl(v) : REF_PI - acosl(v)) : sgn * asinl(v);
+    } else if (family == 4) {
+        /* the length of phi's row (|cos theta| or |sin theta|) at the lock threshold + d */
+        const ld v =
+            ((ld)CARDAN_LOCK_THRESHOLD_Q + (ld)((int)(rng_next() % 9) - 4)) / 1073741824.0L;
+        theta = eu ? (upper ? REF_PI - asinl(v) : asinl(v)) : sgn * acosl(v);
+    } else if (family == 5) {
+        phi = (ld)(2 * (int)(rng_next() % 4) - 3) * REF_PI / 4;
+    } else if (family == 9) {
+        /* normalisation edges: phi's row of length 2^k - d (k = 27..30) nearly along an axis,
+         * or (at and near the lock) the combination's pair near 2 (2^31) along an axis */
+        const ld eps = sgn * powl(10.0L, -(ld)(4 + rng_next() % 5));
+        if (rng_next() & 1u) {
+            const ld v =
+                (ld)((1u << (27 + rng_next() % 4)) - (uint32_t)(rng_next() % 5)) / 1073741824.0L;
+            theta = eu ? (upper ? REF_PI - asinl(v) : asinl(v)) : sgn * acosl(v);
+            phi = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2 + eps;
+        } else {
+            const int k = (int)(rng_next() % 6);
+            theta = lock_theta(s, upper) + (k == 5 ? 0.0L : sgn * powl(10.0L, -(ld)(k + 2)));
+            phi = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2 + eps;
+            psi = (ld)((int)(rng_next() % 4) - 1) * REF_PI / 2;
+        }
+    }
+    ld t[3][3];
+    ref_matrix(seq_names[s], phi, theta, psi, t);
+    matrix_q30(t, m);
+    if (family == 3) {
+        const cardan_seq_info *si = &cardan_seq_table[seq_of(s)];
+        int32_t *e = &m[si->idx[eu ? 0 : 6]];
+        const ld v = ((ld)FAST_MAX + (ld)((int)(rng_next() % 7) - 3));
+        *e = (*e < 0 ? -1 : 1) * q30_near(v); /* exactly (rounding the angle may miss by 1) */
+    } else if (family == 6) {
+        /* one entry off by up to +-2^b LSB, b in 0..21 (tolerance: 1073742) */
+        const int64_t r = (int64_t)1 << (rng_next() % 22);
+        m[rng_next() % 9] += (int32_t)((int64_t)(rng_next() % (uint64_t)(2 * r + 1)) - r);
+    } else if (family == 7) {
+        for (int i = 0; i < 9; i++) {
+            m[i] = (int32_t)(uint32_t)rng_next();
+        }
+    } else if (family == 8) {
+        static const int32_t edge[4] = {ELEM_MAX, ELEM_MAX + 1, INT32_MIN, -ELEM_MAX - 1};
+        m[rng_next() % 9] = edge[rng_next() % 4];
+    }
+}
+
+MANY_CHECK(many_check_q, int32_t, cardan_angles_q, cardan_angles_from_matrix_q30,
+           cardan_angles_from_matrices_q30)
+MANY_CHECK(many_check_q_loop, int32_t, cardan_angles_q, cardan_angles_from_matrix_q30,
+           cardan_angles_from_matrices_q30_loop)
+#if defined(CARDAN_TEST_AVX2)
+MANY_CHECK(many_check_q_avx2, int32_t, cardan_angles_q, cardan_angles_from_matrix_q30,
+           cardan_angles_from_matrices_q30_avx2)
+#endif
+
+/*
+ * cardan_angles_from_matrices_q30 (and its loop and, on CPUs with AVX2, its
+ * eight lanes) against cardan_angles_from_matrix_q30 on the mixed set, bit
+ * for bit and status for status, for all 12 sequences; its argument errors.
+ */
+static void test_matrices_same_bits(void)
+{
+    static int32_t tm[9 * MANY_N];
+    static cardan_angles_q o1[MANY_N], a1[MANY_N], o2[MANY_N], a2[MANY_N];
+    static cardan_status st[MANY_N];
+    static cardan_status st2[MANY_N];
+    long bad = 0;
+    long failed = 0;
+    long locked = 0;
+    long near = 0;
+    int lanes = 0;
+#if defined(CARDAN_TEST_AVX2)
+    lanes = __builtin_cpu_supports("avx2");
+#endif
+    rng_state = 0x0123456789ABCDEFu;
+    for (int s = 0; s < 12; s++) {
+        const cardan_seq seq = seq_of(s);
+        const cardan_seq_info *si = &cardan_seq_table[seq];
+        for (size_t k = 0; k < MANY_N; k++) {
+            many_matrix_q30(s, tm + 9 * k);
+            const int32_t v = tm[9 * k + si->idx[si->euler ? 0 : 6]];
+            near += (v < 0 ? -(int64_t)v : v) > (int64_t)FAST_MAX;
+        }
+        bad += many_check_q(seq, tm, o1, a1, o2, a2, st, st2);
+        bad += many_check_q_loop(seq, tm, o1, a1, o2, a2, st, st2);
+#if defined(CARDAN_TEST_AVX2)
+        if (lanes) {
+            bad += many_check_q_avx2(seq, tm, o1, a1, o2, a2, st, st2);
+        }
+#endif
+        for (size_t k = 0; k < MANY_N; k++) {
+            failed += st[k] != CARDAN_OK;
+            locked += st[k] == CARDAN_OK && o1[k].lock != CARDAN_LOCK_NONE;
+        }
+    }
+    CHECK(bad == 0, "%ld mismatches between the many-matrix entries and the single call", bad);
+    test_figure("many Q30 matrices",
+                "12 x %d mixed matrices through the public entry, its loop%s: %ld mismatches "
+                "(%ld failed, %ld locked, %ld beyond FAST_MAX)",
+                (int)MANY_N, lanes ? " and its AVX2 lanes" : "", bad, failed, locked, near);
+    if (!lanes) {
+        test_skip("this CPU has no AVX2 (or this is not x86-64): the eight-lane object is not "
+                  "run; the public entry and the loop were compared");
+    }
+    /* argument errors: nothing written */
+    cardan_angles_q pat;
+    memset(&pat, 0x5A, sizeof pat);
+    o2[0] = pat;
+    CHECK(cardan_angles_from_matrices_q30(CARDAN_SEQ_COUNT, 1, tm, o2, NULL, NULL) ==
+              CARDAN_ERR_ARG,
+          "bad seq accepted");
+    CHECK(cardan_angles_from_matrices_q30(CARDAN_XYZ, 1, NULL, o2, NULL, NULL) == CARDAN_ERR_ARG,
+          "NULL t accepted");
+    CHECK(cardan_angles_from_matrices_q30(CARDAN_XYZ, 1, tm, NULL, NULL, NULL) == CARDAN_ERR_ARG,
+          "NULL out accepted");
+    CHECK(cardan_angles_from_matrices_q30(CARDAN_XYZ, 0, NULL, NULL, NULL, NULL) == CARDAN_OK,
+          "n = 0 with NULL arrays is not OK");
+    CHECK(memcmp(&o2[0], &pat, sizeof pat) == 0, "an argument error wrote out");
+}
+
 static const test_case cases[] = {
     TEST(test_quat_tables),
     TEST(test_quat_kernel),
@@ -2033,6 +2196,7 @@ static const test_case cases[] = {
     TEST(test_tracker_rebase_q),
     TEST(test_input_errors),
     TEST(test_conversions),
+    TEST(test_matrices_same_bits),
 };
 
 int main(int argc, char **argv)

@@ -4,7 +4,8 @@ TEST_BINS += $(BUILD)/tests/test_cardan
 TEST_SCRIPTS +=
 TEST_EXTRA +=
 
-$(BUILD)/tests/test_cardan: host_tests/test_cardan.c host_tests/testlib.h host_tests/reference.h $(LIBCARDAN)
+$(BUILD)/tests/test_cardan: host_tests/test_cardan.c host_tests/testlib.h host_tests/reference.h \
+		host_tests/many_check.h $(LIBCARDAN)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) $(if $(CARDAN_X86_64),-DCARDAN_TEST_AVX2) -Icardan $< $(LIBCARDAN) -lm \
 	  $(LDFLAGS_SAN) -o $@
@@ -28,6 +29,6 @@ test-style:
 # without SIMD (Cortex-M) compile (CARDAN_NO_SIMD forces it on the host).
 TEST_BINS += $(BUILD)/tests/test_cardan_scalar
 $(BUILD)/tests/test_cardan_scalar: host_tests/test_cardan.c host_tests/testlib.h host_tests/reference.h \
-		$(CARDAN_SRCS) cardan/cardan_impl.inc $(CARDAN_HDRS) cardan/cardan_internal.h
+		host_tests/many_check.h $(CARDAN_SRCS) cardan/cardan_impl.inc $(CARDAN_HDRS) cardan/cardan_internal.h
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) -DCARDAN_NO_SIMD -Icardan $< $(CARDAN_SRCS) -lm $(LDFLAGS_SAN) -o $@

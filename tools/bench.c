@@ -76,11 +76,12 @@ enum {
     V_QFLOAT,
     V_FIXED,
     V_QFIXED,
+    V_BFIXED,
     V_COUNT
 };
-static const char *const vname[V_COUNT] = {"naive",        "double",      "float",
-                                           "double_batch", "float_batch", "quat_double",
-                                           "quat_float",   "fixed",       "quat_fixed"};
+static const char *const vname[V_COUNT] = {
+    "naive",       "double",     "float", "double_batch", "float_batch",
+    "quat_double", "quat_float", "fixed", "quat_fixed",   "fixed_batch"};
 
 /* cardan_angles_from_matrices(_f) a block at a time (the caller's buffer
  * stays in cache), phi copied out as the per-call loops do */
@@ -225,6 +226,17 @@ int main(int argc, char **argv)
             }
             ns[V_QFIXED][r] = (now_ns() - t0) / (double)n;
             sink += out[3 * (n - 1)];
+            t0 = now_ns();
+            for (long k = 0; k < n; k += BATCH) {
+                static cardan_angles_q a[BATCH];
+                const long m = n - k < BATCH ? n - k : BATCH;
+                (void)cardan_angles_from_matrices_q30(seq, (size_t)m, tq + 9 * k, a, NULL, NULL);
+                for (long j = 0; j < m; j++) {
+                    out[3 * (k + j)] = (double)a[j].phi;
+                }
+            }
+            ns[V_BFIXED][r] = (now_ns() - t0) / (double)n;
+            sink += out[3 * (n - 1)];
 #endif
             for (int v = 0; v < V_COUNT; v++) {
                 ratio[v][r] = ns[v][r] / ns[V_NAIVE][r];
@@ -243,12 +255,14 @@ int main(int argc, char **argv)
         /* fixed / float within each round, for both inputs */
         double fm[99];
         double fq[99];
+        double fb[99];
         for (int r = 0; r < rounds; r++) {
             fm[r] = ns[V_FIXED][r] / ns[V_FLOAT][r];
             fq[r] = ns[V_QFIXED][r] / ns[V_QFLOAT][r];
+            fb[r] = ns[V_BFIXED][r] / ns[V_BFLOAT][r];
         }
-        printf("# fixed/float %s matrix=%.2f quat=%.2f\n", cardan_seq_name(seq), median(fm, rounds),
-               median(fq, rounds));
+        printf("# fixed/float %s matrix=%.2f quat=%.2f batch=%.2f\n", cardan_seq_name(seq),
+               median(fm, rounds), median(fq, rounds), median(fb, rounds));
 #endif
         fflush(stdout);
     }

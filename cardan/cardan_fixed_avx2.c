@@ -1,0 +1,609 @@
+/* SPDX-License-Identifier: MIT */
+/**
+ * @file cardan_fixed_avx2.c
+ * @brief cardan_angles_from_matrices_q30 for x86-64 CPUs with AVX2: eight matrices per block.
+ *
+ * Compiled with -mavx2 and reached through cardan_angles_from_matrices_q30's
+ * run-time dispatch.  Each lane computes what cardan_fixed.c computes for one
+ * matrix, operation for operation: the 32-bit products there are products
+ * modulo 2^32 (vpmulld), their shifts are logical (unsigned) or floor
+ * (signed: asr32 = vpsrad), the tables are read by gathers from the same
+ * tables (cardan_fixed_internal.h), and where cardan_fixed.c branches on a
+ * value the lanes select.  So every lane has the bits of
+ * cardan_angles_from_matrix_q30 (host_tests/test_fixed.c compares them).
+ *
+ * The lanes do the common case only: a matrix whose deviation from a
+ * rotation is at most DEV_SKIP (used as it is), away from the lock (|sin
+ * theta| or |cos theta| at most FAST_MAX: psi from its own vector), whose
+ * row that gives phi has neither component 0 nor both equal.  Any other
+ * matrix (an error, a Newton-Schulz step, the lock's combination, the exact
+ * octant edges) goes to cardan_angles_from_matrix_q30.
+ */
+#include <immintrin.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "cardan_fixed.h"
+#include "cardan_fixed_internal.h"
+#include "cardan_internal.h"
+
+typedef __m256i v8u; /* eight uint32_t (or int32_t) lanes; masks all ones or all zeros */
+
+#define LANES 8
+
+/* The int32_t with the bits of u (bam_from_u32 of cardan_fixed.c). */
+static inline __attribute__((always_inline)) int32_t s32(uint32_t u)
+{
+    return u <= 0x7FFFFFFFu ? (int32_t)u : (int32_t)(u - 0x80000000u) - 0x7FFFFFFF - 1;
+}
+static inline __attribute__((always_inline)) v8u k32(uint32_t c)
+{
+    return _mm256_set1_epi32(s32(c));
+}
+static inline __attribute__((always_inline)) v8u add(v8u a, v8u b)
+{
+    return _mm256_add_epi32(a, b);
+}
+static inline __attribute__((always_inline)) v8u sub(v8u a, v8u b)
+{
+    return _mm256_sub_epi32(a, b);
+}
+/* a b modulo 2^32 (the low half of the product, of signed or unsigned lanes alike) */
+static inline __attribute__((always_inline)) v8u mul(v8u a, v8u b)
+{
+    return _mm256_mullo_epi32(a, b);
+}
+static inline __attribute__((always_inline)) v8u and_(v8u a, v8u b)
+{
+    return _mm256_and_si256(a, b);
+}
+static inline __attribute__((always_inline)) v8u or_(v8u a, v8u b)
+{
+    return _mm256_or_si256(a, b);
+}
+/* ~a & b */
+static inline __attribute__((always_inline)) v8u andnot_(v8u a, v8u b)
+{
+    return _mm256_andnot_si256(a, b);
+}
+static inline __attribute__((always_inline)) v8u xor_(v8u a, v8u b)
+{
+    return _mm256_xor_si256(a, b);
+}
+/* m ? a : b, lane by lane (m all ones or all zeros) */
+static inline __attribute__((always_inline)) v8u sel(v8u m, v8u a, v8u b)
+{
+    return _mm256_blendv_epi8(b, a, m);
+}
+/* signed a > b, a < b, a == b */
+static inline __attribute__((always_inline)) v8u gt(v8u a, v8u b)
+{
+    return _mm256_cmpgt_epi32(a, b);
+}
+static inline __attribute__((always_inline)) v8u lt(v8u a, v8u b)
+{
+    return _mm256_cmpgt_epi32(b, a);
+}
+static inline __attribute__((always_inline)) v8u eq(v8u a, v8u b)
+{
+    return _mm256_cmpeq_epi32(a, b);
+}
+/* unsigned a > b */
+static inline __attribute__((always_inline)) v8u gt_u(v8u a, v8u b)
+{
+    const v8u s = k32(0x80000000u);
+    return _mm256_cmpgt_epi32(xor_(a, s), xor_(b, s));
+}
+/* unsigned a <= c (c a constant) */
+static inline __attribute__((always_inline)) v8u le_uc(v8u a, uint32_t c)
+{
+    return eq(_mm256_min_epu32(a, k32(c)), a);
+}
+/* min(a >> n, c) for the shift counts of the normalisations (0..c) */
+#define SHR_MIN(a, n, c) _mm256_min_epu32(_mm256_srli_epi32((a), (n)), k32(c))
+/* 1 in the lanes of mask m, else 0 */
+static inline __attribute__((always_inline)) v8u one_if(v8u m)
+{
+    return _mm256_srli_epi32(m, 31);
+}
+/* |v| as uint32_t (abs32u: 2^31 for INT32_MIN) */
+static inline __attribute__((always_inline)) v8u abs_u(v8u v)
+{
+    return _mm256_abs_epi32(v);
+}
+/* -v (modulo 2^32) in the lanes of m (neg_if) */
+static inline __attribute__((always_inline)) v8u neg_if(v8u v, v8u m)
+{
+    return sub(xor_(v, m), m);
+}
+static inline __attribute__((always_inline)) v8u tab16(const uint16_t *tab, v8u idx)
+{
+    /* 32-bit reads, the low half kept (the table has a pad entry after its last) */
+    return and_(_mm256_i32gather_epi32((const int *)(const void *)tab, idx, 2), k32(0xFFFFu));
+}
+static inline __attribute__((always_inline)) v8u tab32(const uint32_t *tab, v8u idx)
+{
+    return _mm256_i32gather_epi32((const int *)(const void *)tab, idx, 4);
+}
+#define SRL(a, n)  _mm256_srli_epi32((a), (n))
+#define SLL(a, n)  _mm256_slli_epi32((a), (n))
+#define SRA(a, n)  _mm256_srai_epi32((a), (n))
+#define SRLV(a, n) _mm256_srlv_epi32((a), (n))
+#define SLLV(a, n) _mm256_sllv_epi32((a), (n))
+
+/* table_k: k = round(32 num / den) from the reciprocal table, at most 32 */
+static inline __attribute__((always_inline)) v8u table_k(v8u num, v8u den)
+{
+    const v8u r = tab16(recip_tab, and_(SRL(den, 21), k32(0xFFu)));
+    const v8u k = SRL(add(SRL(mul(SRL(num, 14), r), 25), k32(1u)), 1);
+    return _mm256_min_epu32(k, k32(32u));
+}
+
+/* recip_turn: 1/X in turn units for X in [2^30, 2^31) */
+static inline __attribute__((always_inline)) v8u recip_turn(v8u xn)
+{
+    const v8u r16 = tab16(recip_tab, and_(SRL(xn, 22), k32(0xFFu)));
+    const v8u e1 = sub(k32(0x40000000u), mul(SRL(xn, 16), r16));
+    const v8u e8 = sub(SLL(e1, 8), SRL(mul(and_(xn, k32(0xFFFFu)), r16), 8));
+    const v8u f0 = SRA(e8, 14);
+    const v8u f = add(f0, SRL(mul(f0, f0), 24));
+    const v8u rc0 =
+        SRL(add(add(mul(r16, k32(41721u)), SRL(mul(r16, k32(33646u)), 16)), k32(0x80u)), 8);
+    return add(rc0, SRA(add(mul(SRA(rc0, 8), f), k32(0x8000u)), 16));
+}
+
+/* cube_term: q^3 c / 2^62 in 2^-34 turn */
+static inline __attribute__((always_inline)) v8u cube_term(v8u q, uint32_t c)
+{
+    const v8u qs = SRL(q, 10);
+    const v8u u = SRL(mul(qs, qs), 16);
+    return SRL(mul(SRL(mul(qs, u), 14), k32(c)), 16);
+}
+
+/* octant_bam: atan(k / 32) + -res rounded to BAM32, at most 2^29 (yneg: y < 0) */
+static inline __attribute__((always_inline)) v8u octant_bam(v8u k, v8u res, v8u yneg)
+{
+    const v8u z = add(tab32(atan_tab, k), neg_if(res, yneg));
+    return _mm256_min_epu32(SRL(add(z, k32(2u)), 2), k32(0x20000000u));
+}
+
+/* octant_out: pi/2 - a if swapped, then pi - a if x < 0, then -a if y < 0 */
+static inline __attribute__((always_inline)) v8u octant_out(v8u a, v8u sw, v8u xneg, v8u yneg)
+{
+    a = add(sub(xor_(a, sw), sw), and_(k32(0x40000000u), sw));
+    a = add(sub(xor_(a, xneg), xneg), and_(k32(0x80000000u), xneg));
+    return sub(xor_(a, yneg), yneg);
+}
+
+/* y = 32 num - k den (exact modulo 2^32) */
+static inline __attribute__((always_inline)) v8u pseudo_y(v8u num, v8u den, v8u k)
+{
+    return sub(SLL(num, 5), mul(k, den));
+}
+
+/*
+ * atan2_abs for ay, ax not both 0, with its length in *mag if mag is not
+ * NULL: atan_octant's normalisation of den to [2^29, 2^30) (its bit length
+ * from the float conversion, one too many corrected).  *bad gets the lanes
+ * where atan_octant takes its early exit (num 0, which includes a zero
+ * vector, or num = den) and, with mag, those whose length would not fit 32
+ * bits before its final shift (never for the rows of a rotation).
+ */
+static inline __attribute__((always_inline)) v8u atan2_oct(v8u ay, v8u ax, v8u yneg, v8u xneg,
+                                                           v8u *mag, v8u *bad)
+{
+    v8u num = _mm256_min_epu32(ay, ax);
+    v8u den = _mm256_max_epu32(ay, ax);
+    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
+    const v8u zero = _mm256_setzero_si256();
+    *bad = or_(*bad, or_(eq(num, zero), eq(num, den)));
+    /* e = floor(log2(den)): the exponent of (float)den (den < 2^31), at most 30, less one
+     * where the conversion rounded up to the next power of two; 31 for den >= 2^31 */
+    const v8u big = lt(den, zero);
+    v8u e = sub(SRL(_mm256_castps_si256(_mm256_cvtepi32_ps(den)), 23), k32(127u));
+    e = _mm256_min_epi32(e, k32(30u));     /* den below 2^31 rounded up to 2^31 */
+    e = add(e, gt(SLLV(k32(1u), e), den)); /* mask -1 where 2^e > den (both below 2^31) */
+    e = sel(big, k32(31u), e);
+    /* lz = 31 - e: up = lz - 2 if positive, down = 2 - lz if positive */
+    const v8u up = _mm256_max_epi32(sub(k32(29u), e), zero);
+    const v8u down = _mm256_max_epi32(sub(e, k32(29u)), zero);
+    den = SRLV(SLLV(den, up), down);
+    num = SRLV(SLLV(num, up), down);
+    const v8u k = table_k(num, den);
+    const v8u y = pseudo_y(num, den, k);
+    const v8u x = add(add(den, mul(k, SRL(num, 5))), SRL(mul(k, and_(num, k32(31u))), 5));
+    const v8u xs = one_if(lt(x, k32(0x40000000u)));
+    const v8u xn = SLLV(x, xs);
+    const v8u rc = recip_turn(xn);
+    const v8u ya = abs_u(y);
+    const v8u yh = SRL(ya, 16);
+    const v8u yl = and_(ya, k32(0xFFFFu));
+    const v8u rh = SRL(rc, 12);
+    const v8u rl = and_(rc, k32(0xFFFu));
+    const v8u qsh = sub(k32(15u), xs);
+    const v8u qa = add(
+        SLLV(mul(yh, rh), add(k32(1u), xs)),
+        SRLV(add(add(SLL(mul(yh, rl), 4), mul(yl, rh)), SLLV(k32(1u), sub(qsh, k32(1u)))), qsh));
+    const v8u a = octant_bam(k, sub(qa, cube_term(qa, 3369u)), lt(y, zero));
+    if (mag != NULL) {
+        /* the length, as atan_octant */
+        const v8u qs = SRL(qa, 10);
+        const v8u u = SRL(mul(qs, qs), 16);
+        const v8u g = tab32(inv_len_tab, k);
+        const v8u gh = SRL(g, 16);
+        const v8u gl = and_(g, k32(0xFFFFu));
+        const v8u wh = SRL(xn, 16);
+        const v8u wl = and_(xn, k32(0xFFFFu));
+        const v8u mid = add(add(SRL(mul(wh, gl), 1), SRL(mul(wl, gh), 1)), SRL(mul(wl, gl), 17));
+        const v8u m0 = add(SLL(mul(wh, gh), 1), SRL(add(mid, k32(0x2000u)), 14));
+        const v8u m = add(m0, SRL(mul(SRL(mul(SRL(m0, 16), u), 12), k32(5053u)), 12));
+        /* (((m << down) << 1) + 2^rs) >> (rs + 1), rs = up + xs, in 32 bits: down is 0
+         * or (with up = 0) 1; m << down and the rounding addition must not wrap */
+        const v8u rs = add(up, xs);
+        const v8u t1 = SLLV(m, down);
+        const v8u sum = add(t1, SRL(SLLV(k32(1u), rs), 1));
+        *bad = or_(*bad, or_(gt(down, k32(1u)), and_(gt(down, zero), lt(m, zero))));
+        *bad = or_(*bad, gt_u(t1, sum));
+        *mag = SRLV(sum, rs);
+    }
+    return octant_out(a, sw, xneg, yneg);
+}
+
+/* atan2_unit: a vector of length 2^30 (a row of the prepared matrix) */
+static inline __attribute__((always_inline)) v8u atan2_unit(v8u ay, v8u ax, v8u yneg, v8u xneg)
+{
+    v8u num = _mm256_min_epu32(ay, ax);
+    v8u den = _mm256_max_epu32(ay, ax);
+    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
+    const v8u d = SHR_MIN(den, 30, 1u);                 /* den >= 2^30 */
+    den = SRLV(den, d);
+    num = SRLV(num, d);
+    const v8u k = table_k(num, den);
+    const v8u y = pseudo_y(num, den, k);
+    const v8u ya = abs_u(y);
+    const v8u g = tab32(sin_turn_tab, k);
+    const v8u gh = SRL(g, 16);
+    const v8u gl = and_(g, k32(0xFFFFu));
+    const v8u yh = SRL(ya, 16);
+    const v8u yl = and_(ya, k32(0xFFFFu));
+    const v8u t2 = add(mul(yh, gl), mul(yl, gh));
+    const v8u sa = SLLV(add(SRL(mul(yh, gh), 3), SRL(add(t2, k32(1u << 18)), 19)), d);
+    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, _mm256_setzero_si256()));
+    return octant_out(a, sw, xneg, yneg);
+}
+
+/* len_recip: recip_turn of L in [2^28, 2^31) and its shift ls */
+static inline __attribute__((always_inline)) v8u len_recip(v8u len, v8u *ls)
+{
+    /* 2 below 2^29, 1 below 2^30, else 0 */
+    const v8u sh = sub(k32(2u), SHR_MIN(len, 29, 2u));
+    *ls = sh;
+    return recip_turn(SLLV(len, sh));
+}
+
+/* atan2_len: a vector of known length (rc, ls from len_recip) */
+static inline __attribute__((always_inline)) v8u atan2_len(v8u ay, v8u ax, v8u yneg, v8u xneg,
+                                                           v8u ls, v8u rc)
+{
+    v8u num = _mm256_min_epu32(ay, ax);
+    v8u den = _mm256_max_epu32(ay, ax);
+    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
+    /* den >= 2^30: halved (f + 1); below 2^28: times 4 (f - 2); below 2^29: doubled (f - 1) */
+    const v8u right = SHR_MIN(den, 30, 1u);
+    const v8u left = sub(k32(2u), SHR_MIN(den, 28, 2u));
+    den = SLLV(SRLV(den, right), left);
+    num = SLLV(SRLV(num, right), left);
+    const v8u f = sub(add(add(ls, k32(2u)), right), left);
+    const v8u k = table_k(num, den);
+    const v8u y = pseudo_y(num, den, k);
+    const v8u ya = abs_u(y);
+    const v8u g = tab32(inv_len_tab, k);
+    const v8u gh = SRL(g, 16);
+    const v8u gl = and_(g, k32(0xFFFFu));
+    const v8u yh = SRL(ya, 16);
+    const v8u yl = and_(ya, k32(0xFFFFu));
+    const v8u p = add(mul(yh, gh), SRL(add(mul(yh, gl), mul(yl, gh)), 16));
+    const v8u ph = SRL(p, 16);
+    const v8u pl = and_(p, k32(0xFFFFu));
+    const v8u rh = SRL(rc, 12);
+    const v8u rl = and_(rc, k32(0xFFFu));
+    const v8u msh = sub(k32(16u), f);
+    const v8u mid = add(add(SLL(mul(ph, rl), 4), mul(pl, rh)), SLLV(k32(1u), sub(msh, k32(1u))));
+    const v8u sa = add(SLLV(mul(ph, rh), f), SRLV(mid, msh));
+    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, _mm256_setzero_si256()));
+    return octant_out(a, sw, xneg, yneg);
+}
+
+/* |hq + floor(mid / 2^14)| (dev_abs) */
+static inline __attribute__((always_inline)) v8u dev_abs(v8u hq, v8u mid)
+{
+    return abs_u(add(hq, SRA(mid, 14)));
+}
+
+/*
+ * rotation_deviation of the eight matrices (e[i]: element i of each); *bad
+ * gets the lanes with an element beyond ELEM_MAX.
+ */
+static inline __attribute__((always_inline)) v8u rotation_deviation(const v8u e[9], v8u *bad)
+{
+    v8u a[9];
+    v8u h[9];
+    /* |t| <= ELEM_MAX for all nine (|INT32_MIN| = 2^31 as unsigned) */
+#define UMAX(i, j) _mm256_max_epu32(abs_u(e[i]), abs_u(e[j]))
+    const v8u mx = _mm256_max_epu32(_mm256_max_epu32(_mm256_max_epu32(UMAX(0, 1), UMAX(2, 3)),
+                                                     _mm256_max_epu32(UMAX(4, 5), UMAX(6, 7))),
+                                    abs_u(e[8]));
+#undef UMAX
+    *bad = or_(*bad, xor_(le_uc(mx, (uint32_t)ELEM_MAX), k32(0xFFFFFFFFu)));
+    /* the split t = a 2^15 + 2 h (as rotation_deviation) */
+#define SPLIT(i)                                                                                   \
+    do {                                                                                           \
+        a[i] = SRA(add(e[i], k32(0x4000u)), 15);                                                   \
+        h[i] = SRA(SLL(e[i], 17), 18);                                                             \
+    } while (0)
+    SPLIT(0);
+    SPLIT(1);
+    SPLIT(2);
+    SPLIT(3);
+    SPLIT(4);
+    SPLIT(5);
+    SPLIT(6);
+    SPLIT(7);
+    SPLIT(8);
+#undef SPLIT
+#define PR(i, j)  mul(a[i], a[j])
+#define MID(i, j) add(mul(a[i], h[j]), mul(h[i], a[j]))
+    const v8u one = k32(1u << 30);
+    v8u m;
+    m = dev_abs(sub(add(add(PR(0, 0), PR(1, 1)), PR(2, 2)), one),
+                SLL(add(add(mul(a[0], h[0]), mul(a[1], h[1])), mul(a[2], h[2])), 1));
+    m = _mm256_max_epu32(
+        m, dev_abs(sub(add(add(PR(3, 3), PR(4, 4)), PR(5, 5)), one),
+                   SLL(add(add(mul(a[3], h[3]), mul(a[4], h[4])), mul(a[5], h[5])), 1)));
+    m = _mm256_max_epu32(m, dev_abs(add(add(PR(0, 3), PR(1, 4)), PR(2, 5)),
+                                    add(add(MID(0, 3), MID(1, 4)), MID(2, 5))));
+    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(1, 5), PR(2, 4)), e[6]), sub(MID(1, 5), MID(2, 4))));
+    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(2, 3), PR(0, 5)), e[7]), sub(MID(2, 3), MID(0, 5))));
+    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(0, 4), PR(1, 3)), e[8]), sub(MID(0, 4), MID(1, 3))));
+#undef PR
+#undef MID
+    return m;
+}
+
+/*
+ * e[i] = entry i of the eight matrices at t (9 entries each): entries 0..7 by
+ * an 8 x 8 transpose of eight unaligned rows, entry 8 by a gather.
+ */
+static inline __attribute__((always_inline)) void load_block(const int32_t *t, v8u e[9])
+{
+#define ROW(l) _mm256_loadu_si256((const __m256i *)(const void *)(t + 9 * (l)))
+    const v8u r0 = ROW(0);
+    const v8u r1 = ROW(1);
+    const v8u r2 = ROW(2);
+    const v8u r3 = ROW(3);
+    const v8u r4 = ROW(4);
+    const v8u r5 = ROW(5);
+    const v8u r6 = ROW(6);
+    const v8u r7 = ROW(7);
+#undef ROW
+    /* pairs of rows interleaved by 32 bits: p0 = 0 0' 1 1' | 4 4' 5 5', p1 = 2 2' 3 3' | 6 6' 7 7'
+     */
+    const v8u p0 = _mm256_unpacklo_epi32(r0, r1);
+    const v8u p1 = _mm256_unpackhi_epi32(r0, r1);
+    const v8u p2 = _mm256_unpacklo_epi32(r2, r3);
+    const v8u p3 = _mm256_unpackhi_epi32(r2, r3);
+    const v8u p4 = _mm256_unpacklo_epi32(r4, r5);
+    const v8u p5 = _mm256_unpackhi_epi32(r4, r5);
+    const v8u p6 = _mm256_unpacklo_epi32(r6, r7);
+    const v8u p7 = _mm256_unpackhi_epi32(r6, r7);
+    /* then by 64 bits: entry j of four rows in the low half, entry j + 4 in the high half */
+    const v8u q0 = _mm256_unpacklo_epi64(p0, p2);
+    const v8u q1 = _mm256_unpackhi_epi64(p0, p2);
+    const v8u q2 = _mm256_unpacklo_epi64(p1, p3);
+    const v8u q3 = _mm256_unpackhi_epi64(p1, p3);
+    const v8u q4 = _mm256_unpacklo_epi64(p4, p6);
+    const v8u q5 = _mm256_unpackhi_epi64(p4, p6);
+    const v8u q6 = _mm256_unpacklo_epi64(p5, p7);
+    const v8u q7 = _mm256_unpackhi_epi64(p5, p7);
+    /* and the 128-bit halves of rows 0..3 and 4..7 joined */
+    e[0] = _mm256_permute2x128_si256(q0, q4, 0x20);
+    e[1] = _mm256_permute2x128_si256(q1, q5, 0x20);
+    e[2] = _mm256_permute2x128_si256(q2, q6, 0x20);
+    e[3] = _mm256_permute2x128_si256(q3, q7, 0x20);
+    e[4] = _mm256_permute2x128_si256(q0, q4, 0x31);
+    e[5] = _mm256_permute2x128_si256(q1, q5, 0x31);
+    e[6] = _mm256_permute2x128_si256(q2, q6, 0x31);
+    e[7] = _mm256_permute2x128_si256(q3, q7, 0x31);
+    const v8u idx9 = _mm256_setr_epi32(0, 9, 18, 27, 36, 45, 54, 63);
+    e[8] = _mm256_i32gather_epi32((const int *)(const void *)(t + 8), idx9, 4);
+}
+
+/* abs_sum: |u + v| (the sum modulo 2^32) and, in *neg, the lanes where u + v < 0 */
+static inline __attribute__((always_inline)) v8u abs_sum(v8u u, v8u v, v8u *neg)
+{
+    const v8u w = add(u, v);
+    *neg = lt(add(add(SRA(u, 1), SRA(v, 1)), and_(and_(u, v), k32(1u))), _mm256_setzero_si256());
+    return neg_if(w, *neg);
+}
+
+/*
+ * The eight matrices at t (9 entries each) for sequence si: extract_q's
+ * angles into out[0..7] (and alt) in the lanes it can do; returns those
+ * lanes as bits (lane l: bit l).  The others are left to the caller.
+ */
+static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles_q *out,
+                      cardan_angles_q *alt)
+{
+    v8u e[9];
+    load_block(t, e);
+    const v8u zero = _mm256_setzero_si256();
+    v8u bad = zero;
+    const v8u dev = rotation_deviation(e, &bad);
+    bad = or_(bad, xor_(le_uc(dev, DEV_SKIP), k32(0xFFFFFFFFu)));
+#define M(r, c) e[si->idx[3 * (r) + (c)]]
+    const int odd = si->parity < 0;
+    const int euler = si->euler != 0;
+    /* Cardanian: s, a, b = t31, t32, t33 (base entries (2, 0..2)); Eulerian: c, a, b = t11,
+     * t12, t13 */
+    const v8u s = M(euler ? 0 : 2, 0);
+    const v8u a = M(euler ? 0 : 2, 1);
+    const v8u b = M(euler ? 0 : 2, 2);
+    /* sigma > 0: the nearest lock's combination is the sum */
+    const v8u sum =
+        euler ? or_(gt(s, zero), eq(s, zero)) : (odd ? or_(gt(s, zero), eq(s, zero)) : gt(s, zero));
+    v8u small;
+    v8u phi;
+    v8u theta;
+    if (!euler) {
+        phi = atan2_oct(abs_u(a), abs_u(b), odd ? lt(a, zero) : gt(a, zero), lt(b, zero), &small,
+                        &bad);
+        theta = atan2_unit(abs_u(s), small, odd ? gt(s, zero) : lt(s, zero), zero);
+    } else {
+        phi = atan2_oct(abs_u(a), abs_u(b), lt(a, zero), odd ? lt(b, zero) : gt(b, zero), &small,
+                        &bad);
+        theta = atan2_unit(small, abs_u(s), zero, lt(s, zero));
+    }
+    const v8u fast = le_uc(abs_u(s), FAST_MAX);
+    /* far from the lock: psi from its vector (t21, t11) or (t21, t31), of length small */
+    const v8u py = M(1, 0);
+    const v8u px = euler ? M(2, 0) : M(0, 0);
+    v8u ls;
+    const v8u rc = len_recip(small, &ls);
+    const v8u pyneg = euler ? lt(py, zero) : (odd ? lt(py, zero) : gt(py, zero));
+    const v8u pxneg = euler ? (odd ? gt(px, zero) : lt(px, zero)) : lt(px, zero);
+    const v8u psi_far = atan2_len(abs_u(py), abs_u(px), pyneg, pxneg, ls, rc);
+    v8u combo = sel(sum, add(phi, psi_far), sub(phi, psi_far));
+    v8u phi_o = phi;
+    v8u psi_o = psi_far;
+    v8u lock = zero;
+    if ((unsigned)_mm256_movemask_ps(
+            _mm256_castsi256_ps(andnot_(or_(fast, bad), k32(0xFFFFFFFFu)))) != 0u) {
+        /* near the lock (in some lane): the combination from its well-conditioned pair,
+         * Cardanian (t12 + sigma t01, t11 - sigma t02), Eulerian (t12 - sigma t21, t11 +
+         * sigma t22) */
+        const v8u m1 = euler ? M(2, 1) : M(0, 1);
+        const v8u m2 = euler ? M(2, 2) : M(0, 2);
+        const v8u neg1 = euler ? sum : xor_(sum, k32(0xFFFFFFFFu)); /* the lanes of -m1 */
+        const v8u neg2 = euler ? xor_(sum, k32(0xFFFFFFFFu)) : sum; /* the lanes of -m2 */
+        v8u sy;
+        v8u sx;
+        const v8u cy = abs_sum(M(1, 2), neg_if(m1, neg1), &sy);
+        const v8u cx = abs_sum(M(1, 1), neg_if(m2, neg2), &sx);
+        if (odd) {
+            /* extract_q flips only for cy != 0; cy = 0 is num = 0 below, an octant edge that
+             * the single call takes, so the flip needs no such test here */
+            sy = xor_(sy, k32(0xFFFFFFFFu));
+        }
+        v8u edge = zero;
+        const v8u cmb = atan2_oct(cy, cx, sy, sx, NULL, &edge);
+        bad = or_(bad, andnot_(fast, edge));
+        const v8u at = andnot_(fast, le_uc(small, (uint32_t)CARDAN_LOCK_THRESHOLD_Q));
+        combo = sel(fast, combo, cmb);
+        phi_o = sel(at, cmb, phi);
+        const v8u d = sub(cmb, phi);
+        psi_o = sel(fast, psi_far, sel(at, zero, neg_if(d, xor_(sum, k32(0xFFFFFFFFu)))));
+        lock = and_(at, sel(sum, k32((uint32_t)CARDAN_LOCK_SUM), k32((uint32_t)CARDAN_LOCK_DIFF)));
+    }
+#undef M
+    const unsigned done = (unsigned)~_mm256_movemask_ps(_mm256_castsi256_ps(bad)) & 0xFFu;
+    /* (phi, theta, psi, combo) of lane l as one 128-bit record: a 4 x 8 transpose */
+    const v8u pt0 = _mm256_unpacklo_epi32(phi_o, theta); /* lanes 0 1 | 4 5 */
+    const v8u pt1 = _mm256_unpackhi_epi32(phi_o, theta); /* lanes 2 3 | 6 7 */
+    const v8u pc0 = _mm256_unpacklo_epi32(psi_o, combo);
+    const v8u pc1 = _mm256_unpackhi_epi32(psi_o, combo);
+    const v8u w0 = _mm256_unpacklo_epi64(pt0, pc0); /* lane 0 | lane 4 */
+    const v8u w1 = _mm256_unpackhi_epi64(pt0, pc0); /* lane 1 | lane 5 */
+    const v8u w2 = _mm256_unpacklo_epi64(pt1, pc1); /* lane 2 | lane 6 */
+    const v8u w3 = _mm256_unpackhi_epi64(pt1, pc1); /* lane 3 | lane 7 */
+    __m128i rec[LANES];
+    rec[0] = _mm256_castsi256_si128(w0);
+    rec[1] = _mm256_castsi256_si128(w1);
+    rec[2] = _mm256_castsi256_si128(w2);
+    rec[3] = _mm256_castsi256_si128(w3);
+    rec[4] = _mm256_extracti128_si256(w0, 1);
+    rec[5] = _mm256_extracti128_si256(w1, 1);
+    rec[6] = _mm256_extracti128_si256(w2, 1);
+    rec[7] = _mm256_extracti128_si256(w3, 1);
+    int32_t lk[LANES];
+    _mm256_storeu_si256((__m256i *)(void *)lk, lock);
+    for (int l = 0; l < LANES; l++) {
+        if (!(done & (1u << l))) {
+            continue;
+        }
+        /* phi, theta, psi and combo are the first four members, in this order */
+        _mm_storeu_si128((__m128i *)(void *)&out[l], rec[l]);
+        out[l].lock = (cardan_lock)lk[l];
+        out[l].alt = 0;
+    }
+    if (alt != NULL) {
+        /* put_angles_q's other set: phi and psi + pi, theta -theta (Eulerian) or pi - theta */
+        const v8u hp = k32(0x80000000u);
+        const v8u ath = sub(euler ? zero : hp, theta);
+        const v8u apt0 = _mm256_unpacklo_epi32(add(phi_o, hp), ath);
+        const v8u apt1 = _mm256_unpackhi_epi32(add(phi_o, hp), ath);
+        const v8u apc0 = _mm256_unpacklo_epi32(add(psi_o, hp), combo);
+        const v8u apc1 = _mm256_unpackhi_epi32(add(psi_o, hp), combo);
+        const v8u aw0 = _mm256_unpacklo_epi64(apt0, apc0);
+        const v8u aw1 = _mm256_unpackhi_epi64(apt0, apc0);
+        const v8u aw2 = _mm256_unpacklo_epi64(apt1, apc1);
+        const v8u aw3 = _mm256_unpackhi_epi64(apt1, apc1);
+        rec[0] = _mm256_castsi256_si128(aw0);
+        rec[1] = _mm256_castsi256_si128(aw1);
+        rec[2] = _mm256_castsi256_si128(aw2);
+        rec[3] = _mm256_castsi256_si128(aw3);
+        rec[4] = _mm256_extracti128_si256(aw0, 1);
+        rec[5] = _mm256_extracti128_si256(aw1, 1);
+        rec[6] = _mm256_extracti128_si256(aw2, 1);
+        rec[7] = _mm256_extracti128_si256(aw3, 1);
+        for (int l = 0; l < LANES; l++) {
+            if (!(done & (1u << l))) {
+                continue;
+            }
+            _mm_storeu_si128((__m128i *)(void *)&alt[l], rec[l]);
+            alt[l].lock = (cardan_lock)lk[l];
+            alt[l].alt = 1;
+        }
+    }
+    return done;
+}
+
+cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, const int32_t *t,
+                                                   cardan_angles_q *out, cardan_angles_q *alt,
+                                                   cardan_status *st)
+{
+    const cardan_seq_info *si = &cardan_seq_table[seq];
+    cardan_status first = CARDAN_OK;
+    size_t i = 0;
+    for (; i + LANES <= n; i += LANES) {
+        cardan_angles_q *ai = alt != NULL ? alt + i : NULL;
+        const unsigned done = block(si, t + 9 * i, out + i, ai);
+        if (done == 0xFFu) {
+            if (st != NULL) {
+                for (size_t l = 0; l < LANES; l++) {
+                    st[i + l] = CARDAN_OK;
+                }
+            }
+            continue;
+        }
+        for (size_t l = 0; l < LANES; l++) {
+            cardan_status s = CARDAN_OK;
+            if (!(done & (1u << l))) {
+                s = cardan_angles_from_matrix_q30(seq, t + 9 * (i + l), out + i + l,
+                                                  ai != NULL ? ai + l : NULL);
+            }
+            if (st != NULL) {
+                st[i + l] = s;
+            }
+            first = first == CARDAN_OK ? s : first;
+        }
+    }
+    for (; i < n; i++) {
+        const cardan_status s =
+            cardan_angles_from_matrix_q30(seq, t + 9 * i, out + i, alt != NULL ? alt + i : NULL);
+        if (st != NULL) {
+            st[i] = s;
+        }
+        first = first == CARDAN_OK ? s : first;
+    }
+    return first;
+}
