@@ -7,17 +7,18 @@
  * run-time dispatch.  Each lane computes what cardan_fixed.c computes for one
  * matrix, operation for operation: the 32-bit products there are products
  * modulo 2^32 (vpmulld), their shifts are logical (unsigned) or floor
- * (signed: asr32 = vpsrad), the tables are read by gathers from the same
- * tables (cardan_fixed_internal.h), and where cardan_fixed.c branches on a
- * value the lanes select.  So every lane has the bits of
+ * (signed: asr32 = vpsrad), the same tables (cardan_fixed_internal.h) are
+ * read by gathers (the 256-entry reciprocal table) or by permutes within
+ * registers (the 33-entry ones), and where cardan_fixed.c branches on a value
+ * the lanes select.  So every lane has the bits of
  * cardan_angles_from_matrix_q30 (host_tests/test_fixed.c compares them).
  *
- * The lanes do the common case only: a matrix whose deviation from a
- * rotation is at most DEV_SKIP (used as it is), away from the lock (|sin
- * theta| or |cos theta| at most FAST_MAX: psi from its own vector), whose
- * row that gives phi has neither component 0 nor both equal.  Any other
- * matrix (an error, a Newton-Schulz step, the lock's combination, the exact
- * octant edges) goes to cardan_angles_from_matrix_q30.
+ * The lanes take a matrix whose deviation from a rotation is at most
+ * DEV_SKIP (used as it is), far from the lock (psi from its own vector) or
+ * near it (the combination from its pair, the lock flag), unless one of its
+ * atan2 vectors lies on an octant edge (a zero component, or both equal),
+ * where atan_octant returns early.  Any other matrix (an error, a
+ * Newton-Schulz step, an octant edge) goes to cardan_angles_from_matrix_q30.
  */
 #include <immintrin.h>
 #include <stddef.h>
@@ -121,9 +122,21 @@ static inline __attribute__((always_inline)) v8u tab16(const uint16_t *tab, v8u 
     /* 32-bit reads, the low half kept (the table has a pad entry after its last) */
     return and_(_mm256_i32gather_epi32((const int *)(const void *)tab, idx, 2), k32(0xFFFFu));
 }
-static inline __attribute__((always_inline)) v8u tab32(const uint32_t *tab, v8u idx)
+/* tab[k] of a 33-entry table for k in 0..32, by permutes within registers (no gather) */
+static inline __attribute__((always_inline)) v8u tab33(const uint32_t *tab, v8u k)
 {
-    return _mm256_i32gather_epi32((const int *)(const void *)tab, idx, 4);
+#define PART(i) _mm256_loadu_si256((const __m256i *)(const void *)(tab + 8 * (i)))
+    const __m256 b3 = _mm256_castsi256_ps(_mm256_slli_epi32(k, 28)); /* bit 3 of k as the sign */
+    const __m256 b4 = _mm256_castsi256_ps(_mm256_slli_epi32(k, 27)); /* bit 4 */
+    const __m256 lo =
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(0), k)),
+                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(1), k)), b3);
+    const __m256 hi =
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(2), k)),
+                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(3), k)), b3);
+#undef PART
+    const v8u v = _mm256_castps_si256(_mm256_blendv_ps(lo, hi, b4));
+    return sel(eq(k, k32(32u)), k32(tab[32]), v);
 }
 #define SRL(a, n)  _mm256_srli_epi32((a), (n))
 #define SLL(a, n)  _mm256_slli_epi32((a), (n))
@@ -163,7 +176,7 @@ static inline __attribute__((always_inline)) v8u cube_term(v8u q, uint32_t c)
 /* octant_bam: atan(k / 32) + -res rounded to BAM32, at most 2^29 (yneg: y < 0) */
 static inline __attribute__((always_inline)) v8u octant_bam(v8u k, v8u res, v8u yneg)
 {
-    const v8u z = add(tab32(atan_tab, k), neg_if(res, yneg));
+    const v8u z = add(tab33(atan_tab, k), neg_if(res, yneg));
     return _mm256_min_epu32(SRL(add(z, k32(2u)), 2), k32(0x20000000u));
 }
 
@@ -229,7 +242,7 @@ static inline __attribute__((always_inline)) v8u atan2_oct(v8u ay, v8u ax, v8u y
         /* the length, as atan_octant */
         const v8u qs = SRL(qa, 10);
         const v8u u = SRL(mul(qs, qs), 16);
-        const v8u g = tab32(inv_len_tab, k);
+        const v8u g = tab33(inv_len_tab, k);
         const v8u gh = SRL(g, 16);
         const v8u gl = and_(g, k32(0xFFFFu));
         const v8u wh = SRL(xn, 16);
@@ -261,7 +274,7 @@ static inline __attribute__((always_inline)) v8u atan2_unit(v8u ay, v8u ax, v8u 
     const v8u k = table_k(num, den);
     const v8u y = pseudo_y(num, den, k);
     const v8u ya = abs_u(y);
-    const v8u g = tab32(sin_turn_tab, k);
+    const v8u g = tab33(sin_turn_tab, k);
     const v8u gh = SRL(g, 16);
     const v8u gl = and_(g, k32(0xFFFFu));
     const v8u yh = SRL(ya, 16);
@@ -297,7 +310,7 @@ static inline __attribute__((always_inline)) v8u atan2_len(v8u ay, v8u ax, v8u y
     const v8u k = table_k(num, den);
     const v8u y = pseudo_y(num, den, k);
     const v8u ya = abs_u(y);
-    const v8u g = tab32(inv_len_tab, k);
+    const v8u g = tab33(inv_len_tab, k);
     const v8u gh = SRL(g, 16);
     const v8u gl = and_(g, k32(0xFFFFu));
     const v8u yh = SRL(ya, 16);
