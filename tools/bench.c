@@ -15,8 +15,11 @@
  * sequences), phi and psi by atan2 of two entries, libm double, no checks.
  * The quat_* variants extract from the quaternions the rotations were made
  * from (cardan_angles_from_quat*, Q30 for fixed): a different input, timed
- * against the same naive matrix baseline; after each sequence a comment line
- * gives the fixed/float ratio of both inputs (issue 3's 2x target).
+ * against the same naive matrix baseline; the *_batch variants run the
+ * many-matrix entries (cardan_angles_from_matrices, _f, _q30) 1,024 matrices
+ * a call.  After each sequence a comment line gives the fixed/float ratio of
+ * the single matrix calls, the quaternion calls and the many-matrix entries
+ * (issue 3's 2x target).
  */
 #include <math.h>
 #include <stdint.h>
