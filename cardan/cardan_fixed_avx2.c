@@ -37,9 +37,11 @@ static inline __attribute__((always_inline)) int32_t s32(uint32_t u)
 {
     return u <= 0x7FFFFFFFu ? (int32_t)u : (int32_t)(u - 0x80000000u) - 0x7FFFFFFF - 1;
 }
+/* c in every lane; written as a vector literal, so that a constant is one load from
+ * the constant pool (or a memory operand) rather than an immediate broadcast */
 static inline __attribute__((always_inline)) v8u k32(uint32_t c)
 {
-    return _mm256_set1_epi32(s32(c));
+    return (v8u)(__v8su){c, c, c, c, c, c, c, c};
 }
 static inline __attribute__((always_inline)) v8u add(v8u a, v8u b)
 {
@@ -601,6 +603,7 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
         for (size_t l = 0; l < LANES; l++) {
             cardan_status s = CARDAN_OK;
             if (!(done & (1u << l))) {
+                /* the single call: the nearest rotation, an octant edge, or the error */
                 s = cardan_angles_from_matrix_q30(seq, t + 9 * (i + l), out + i + l,
                                                   ai != NULL ? ai + l : NULL);
             }
@@ -610,13 +613,9 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
             first = first == CARDAN_OK ? s : first;
         }
     }
-    for (; i < n; i++) {
-        const cardan_status s =
-            cardan_angles_from_matrix_q30(seq, t + 9 * i, out + i, alt != NULL ? alt + i : NULL);
-        if (st != NULL) {
-            st[i] = s;
-        }
-        first = first == CARDAN_OK ? s : first;
-    }
+    /* the tail of n */
+    const cardan_status tail = cardan_angles_from_matrices_q30_loop(
+        seq, n - i, t + 9 * i, out + i, alt != NULL ? alt + i : NULL, st != NULL ? st + i : NULL);
+    first = first == CARDAN_OK ? tail : first;
     return first;
 }

@@ -146,100 +146,60 @@ int main(int argc, char **argv)
         "# bench: %ld random rotations, %d rounds, median ns per call and median ratio to naive\n",
         n, rounds);
     double sink = 0;
+/* ns[v][r] of CALL (which sets the ANGLES a) for every k, phi copied out */
+#define TIME_EACH(v, ANGLES, CALL)                                                                 \
+    do {                                                                                           \
+        const double t0_ = now_ns();                                                               \
+        for (long k = 0; k < n; k++) {                                                             \
+            ANGLES a;                                                                              \
+            (void)(CALL);                                                                          \
+            out[3 * k] = (double)a.phi;                                                            \
+        }                                                                                          \
+        ns[v][r] = (now_ns() - t0_) / (double)n;                                                   \
+        sink += out[3 * (n - 1)];                                                                  \
+    } while (0)
+/* the same for the many-matrix entry FN over the matrices src, BATCH at a time */
+#define TIME_BATCH(v, ANGLES, FN, src)                                                             \
+    do {                                                                                           \
+        const double t0_ = now_ns();                                                               \
+        for (long k = 0; k < n; k += BATCH) {                                                      \
+            static ANGLES a[BATCH];                                                                \
+            const long m = n - k < BATCH ? n - k : BATCH;                                          \
+            (void)FN(seq, (size_t)m, (src) + 9 * k, a, NULL, NULL);                                \
+            for (long j = 0; j < m; j++) {                                                         \
+                out[3 * (k + j)] = (double)a[j].phi;                                               \
+            }                                                                                      \
+        }                                                                                          \
+        ns[v][r] = (now_ns() - t0_) / (double)n;                                                   \
+        sink += out[3 * (n - 1)];                                                                  \
+    } while (0)
     for (int s = 0; s < (int)CARDAN_SEQ_COUNT; s++) {
         const cardan_seq seq = (cardan_seq)s;
         const cardan_seq_info *si = &cardan_seq_table[s];
         double ns[V_COUNT][99];
         double ratio[V_COUNT][99];
         for (int r = 0; r < rounds; r++) {
-            double t0 = now_ns();
+            const double t0 = now_ns();
             for (long k = 0; k < n; k++) {
                 naive(si, td + 9 * k, out + 3 * k);
             }
             ns[V_NAIVE][r] = (now_ns() - t0) / (double)n;
             sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles a;
-                (void)cardan_angles_from_matrix(seq, td + 9 * k, &a, NULL);
-                out[3 * k] = a.phi;
-            }
-            ns[V_DOUBLE][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles_f a;
-                (void)cardan_angles_from_matrix_f(seq, tf + 9 * k, &a, NULL);
-                out[3 * k] = (double)a.phi;
-            }
-            ns[V_FLOAT][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k += BATCH) {
-                static cardan_angles a[BATCH];
-                const long m = n - k < BATCH ? n - k : BATCH;
-                (void)cardan_angles_from_matrices(seq, (size_t)m, td + 9 * k, a, NULL, NULL);
-                for (long j = 0; j < m; j++) {
-                    out[3 * (k + j)] = a[j].phi;
-                }
-            }
-            ns[V_BDOUBLE][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k += BATCH) {
-                static cardan_angles_f a[BATCH];
-                const long m = n - k < BATCH ? n - k : BATCH;
-                (void)cardan_angles_from_matrices_f(seq, (size_t)m, tf + 9 * k, a, NULL, NULL);
-                for (long j = 0; j < m; j++) {
-                    out[3 * (k + j)] = (double)a[j].phi;
-                }
-            }
-            ns[V_BFLOAT][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles a;
-                (void)cardan_angles_from_quat(seq, qd + 4 * k, &a, NULL);
-                out[3 * k] = a.phi;
-            }
-            ns[V_QDOUBLE][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles_f a;
-                (void)cardan_angles_from_quat_f(seq, qf + 4 * k, &a, NULL);
-                out[3 * k] = (double)a.phi;
-            }
-            ns[V_QFLOAT][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
+            TIME_EACH(V_DOUBLE, cardan_angles,
+                      cardan_angles_from_matrix(seq, td + 9 * k, &a, NULL));
+            TIME_EACH(V_FLOAT, cardan_angles_f,
+                      cardan_angles_from_matrix_f(seq, tf + 9 * k, &a, NULL));
+            TIME_BATCH(V_BDOUBLE, cardan_angles, cardan_angles_from_matrices, td);
+            TIME_BATCH(V_BFLOAT, cardan_angles_f, cardan_angles_from_matrices_f, tf);
+            TIME_EACH(V_QDOUBLE, cardan_angles, cardan_angles_from_quat(seq, qd + 4 * k, &a, NULL));
+            TIME_EACH(V_QFLOAT, cardan_angles_f,
+                      cardan_angles_from_quat_f(seq, qf + 4 * k, &a, NULL));
 #ifdef BENCH_FIXED
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles_q a;
-                (void)cardan_angles_from_matrix_q30(seq, tq + 9 * k, &a, NULL);
-                out[3 * k] = (double)a.phi;
-            }
-            ns[V_FIXED][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k++) {
-                cardan_angles_q a;
-                (void)cardan_angles_from_quat_q30(seq, qq + 4 * k, &a, NULL);
-                out[3 * k] = (double)a.phi;
-            }
-            ns[V_QFIXED][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
-            t0 = now_ns();
-            for (long k = 0; k < n; k += BATCH) {
-                static cardan_angles_q a[BATCH];
-                const long m = n - k < BATCH ? n - k : BATCH;
-                (void)cardan_angles_from_matrices_q30(seq, (size_t)m, tq + 9 * k, a, NULL, NULL);
-                for (long j = 0; j < m; j++) {
-                    out[3 * (k + j)] = (double)a[j].phi;
-                }
-            }
-            ns[V_BFIXED][r] = (now_ns() - t0) / (double)n;
-            sink += out[3 * (n - 1)];
+            TIME_EACH(V_FIXED, cardan_angles_q,
+                      cardan_angles_from_matrix_q30(seq, tq + 9 * k, &a, NULL));
+            TIME_EACH(V_QFIXED, cardan_angles_q,
+                      cardan_angles_from_quat_q30(seq, qq + 4 * k, &a, NULL));
+            TIME_BATCH(V_BFIXED, cardan_angles_q, cardan_angles_from_matrices_q30, tq);
 #endif
             for (int v = 0; v < V_COUNT; v++) {
                 ratio[v][r] = ns[v][r] / ns[V_NAIVE][r];
@@ -269,6 +229,8 @@ int main(int argc, char **argv)
 #endif
         fflush(stdout);
     }
+#undef TIME_EACH
+#undef TIME_BATCH
     printf("# checksum %g\n", sink);
     free(td);
     free(tf);
