@@ -10,8 +10,11 @@
  *   to one arithmetic shift on common compilers;
  * - angle wrap-around in uint32_t, converted back with bam_from_u32() (no
  *   implementation-defined unsigned-to-signed conversion);
- * - every product is widened to int64_t/uint64_t before multiplying, and
- *   every intermediate is bounded (the bounds are noted where they matter).
+ * - products of 32-bit operands (Cortex-M0 has only a 32 x 32 -> 32
+ *   multiply) are bounded to fit 32 bits or formed modulo 2^32 on purpose
+ *   (in uint32_t, read back with bam_from_u32(), as the deviation sums);
+ *   elsewhere operands are widened to int64_t/uint64_t first; every
+ *   intermediate is bounded (the bounds are noted where they matter).
  */
 #include <limits.h>
 #include <stddef.h>
