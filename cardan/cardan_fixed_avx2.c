@@ -15,10 +15,12 @@
  *
  * The lanes take a matrix whose deviation from a rotation is at most
  * DEV_SKIP (used as it is), far from the lock (psi from its own vector) or
- * near it (the combination from its pair, the lock flag), unless one of its
- * atan2 vectors lies on an octant edge (a zero component, or both equal),
- * where atan_octant returns early.  Any other matrix (an error, a
+ * near it (the combination from its pair, the lock flag), unless phi's
+ * vector or (near the lock) the combination's pair lies on an octant edge (a
+ * zero component, or both equal), where atan_octant returns early.  Any other matrix (an error, a
  * Newton-Schulz step, an octant edge) goes to cardan_angles_from_matrix_q30.
+ * The octant edges are those of phi's vector and, near the lock, of the
+ * combination's pair (theta's and psi's atan2 have none).
  */
 #include <immintrin.h>
 #include <stddef.h>
@@ -32,13 +34,16 @@ typedef __m256i v8u; /* eight uint32_t (or int32_t) lanes; masks all ones or all
 
 #define LANES 8
 
-/* The int32_t with the bits of u (bam_from_u32 of cardan_fixed.c). */
-static inline __attribute__((always_inline)) int32_t s32(uint32_t u)
-{
-    return u <= 0x7FFFFFFFu ? (int32_t)u : (int32_t)(u - 0x80000000u) - 0x7FFFFFFF - 1;
-}
-/* c in every lane; written as a vector literal, so that a constant is one load from
- * the constant pool (or a memory operand) rather than an immediate broadcast */
+/* The results are stored as one 16-byte record per matrix: phi, theta, psi and combo must be
+ * the first four members of cardan_angles_q, contiguous (an array of -1 entries otherwise). */
+typedef char cardan_angles_q_record_layout[(offsetof(cardan_angles_q, phi) == 0 &&
+                                            offsetof(cardan_angles_q, theta) == 4 &&
+                                            offsetof(cardan_angles_q, psi) == 8 &&
+                                            offsetof(cardan_angles_q, combo) == 12)
+                                               ? 1
+                                               : -1];
+
+/* c in every lane (a vector literal: no conversion of c to int) */
 static inline __attribute__((always_inline)) v8u k32(uint32_t c)
 {
     return (v8u)(__v8su){c, c, c, c, c, c, c, c};
@@ -253,7 +258,9 @@ static inline __attribute__((always_inline)) v8u atan2_oct(v8u ay, v8u ax, v8u y
         const v8u m0 = add(SLL(mul(wh, gh), 1), SRL(add(mid, k32(0x2000u)), 14));
         const v8u m = add(m0, SRL(mul(SRL(mul(SRL(m0, 16), u), 12), k32(5053u)), 12));
         /* (((m << down) << 1) + 2^rs) >> (rs + 1), rs = up + xs, in 32 bits: down is 0
-         * or (with up = 0) 1; m << down and the rounding addition must not wrap */
+         * or (with up = 0) 1; m << down and the rounding addition must not wrap.  For the
+         * rows of a matrix that passed the deviation test these never fire (the row's length
+         * is near 2^30); they keep a lane from giving a wrong length if that ever changes */
         const v8u rs = add(up, xs);
         const v8u t1 = SLLV(m, down);
         const v8u sum = add(t1, SRL(SLLV(k32(1u), rs), 1));
@@ -613,9 +620,12 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
             first = first == CARDAN_OK ? s : first;
         }
     }
-    /* the tail of n */
-    const cardan_status tail = cardan_angles_from_matrices_q30_loop(
-        seq, n - i, t + 9 * i, out + i, alt != NULL ? alt + i : NULL, st != NULL ? st + i : NULL);
-    first = first == CARDAN_OK ? tail : first;
+    if (i < n) {
+        /* the tail of n (not reached for n = 0, where t and out may be NULL) */
+        const cardan_status tail = cardan_angles_from_matrices_q30_loop(
+            seq, n - i, t + 9 * i, out + i, alt != NULL ? alt + i : NULL,
+            st != NULL ? st + i : NULL);
+        first = first == CARDAN_OK ? tail : first;
+    }
     return first;
 }

@@ -103,8 +103,8 @@ cardan_status cardan_angles_from_matrices_q30_loop(cardan_seq seq, size_t n, con
 /*
  * cardan_angles_from_matrices_q30 in eight AVX2 lanes (cardan_fixed_avx2.c,
  * x86-64): the same arguments (checked by the caller) and results bit for bit;
- * the matrices its lanes leave (not a rotation as it is, near the lock, an
- * axis-aligned row) go to cardan_angles_from_matrix_q30.
+ * the matrices its lanes leave (not a rotation to DEV_SKIP as it is, or an
+ * atan2 vector on an octant edge) go to cardan_angles_from_matrix_q30.
  */
 cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, const int32_t *t,
                                                    cardan_angles_q *out, cardan_angles_q *alt,
