@@ -18,6 +18,14 @@ TEST_EXTRA += test-install
 test-install: all
 	@BUILD=$(BUILD) host_tests/run-tests.sh $(RESULTS) install host_tests/test_install.sh
 
+# The same sources built with Clang, and the vector lanes' bit-identity tests
+# run from that build.
+TEST_DEPS += clang
+TEST_EXTRA += test-clang
+.PHONY: test-clang
+test-clang:
+	@BUILD=$(BUILD) host_tests/run-tests.sh $(RESULTS) clang host_tests/test_clang.sh
+
 # clang-format and cppcheck over the project's own sources.
 TEST_DEPS += clang-format cppcheck
 TEST_EXTRA += test-style
