@@ -2,7 +2,9 @@
 # The library, the tools and the angle tests built with Clang (the same
 # -Werror warnings as with GCC), and the tests of the vector lanes (the
 # many-matrix entries against the single calls, bit for bit) run from that
-# build: Clang's code for the lanes must give the same bits as GCC's.
+# build: Clang's code for the lanes must give the same bits as GCC's.  The
+# same tests again under Clang's ASan and UBSan, which check some undefined
+# behaviour that GCC's do not (arithmetic on a null pointer).
 set -u
 pass=0
 fail=0
@@ -24,6 +26,15 @@ if make -s --no-print-directory BUILD="$b" CC=clang all "$b/tests/test_fixed" \
 else
     fail=$((fail + 1))
     echo "FAIL clang build"
+    head -40 "$log"
+fi
+if make -s --no-print-directory BUILD="$b-san" CC=clang SAN=1 "$b-san/tests/test_fixed" \
+    "$b-san/tests/test_cardan" >"$log" 2>&1; then
+    check "clang ASan+UBSan: test_fixed's many-matrix lanes" "'$b-san/tests/test_fixed' matrices_same"
+    check "clang ASan+UBSan: test_cardan's many-matrix lanes" "'$b-san/tests/test_cardan' matrices_same"
+else
+    fail=$((fail + 1))
+    echo "FAIL clang sanitizer build"
     head -40 "$log"
 fi
 echo "$pass passed, $fail failed, 0 skipped"
