@@ -160,6 +160,17 @@ static double pair_gref_err(const pair *p, double want)
     return fmax(fabs(p->f.g_ref - want), fabs(p->q.g_ref / Q24 - want));
 }
 
+/* The angle of each filter's up from the direction a (the accelerometer's vertical), degrees. */
+static void pair_up_err(const pair *p, const double a[3], double *df, double *dq)
+{
+    double qf[4];
+    double qq[4];
+    quat_f(p, qf);
+    quat_q(p, qq);
+    *df = incl_to_acc(qf, a) * RAD2DEG;
+    *dq = incl_to_acc(qq, a) * RAD2DEG;
+}
+
 /* The largest |bias - want| of the two filters over the three components, rad/s. */
 static double pair_bias_err(const pair *p, const double want[3])
 {
@@ -1047,13 +1058,10 @@ static void run_turned_over(float rest_norm)
             not_rest += !p.f.at_rest || !p.q.at_rest;
         }
         if (k + 1u == 1000u * 30u) {
-            double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
-            double qf[4];
-            double qq[4];
-            quat_f(&p, qf);
-            quat_q(&p, qq);
-            const double df = incl_to_acc(qf, v) * RAD2DEG;
-            const double dq = incl_to_acc(qq, v) * RAD2DEG;
+            const double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
+            double df;
+            double dq;
+            pair_up_err(&p, v, &df, &dq);
             test_figure("turned over at the |a| corner, 1 kHz, datasheet noise",
                         "rest_norm %.2f g: re-centred %.2f s after the turn, %d samples not at "
                         "rest after, up %.3f deg (fixed %.3f) from the accelerometer's vertical",
@@ -1118,13 +1126,10 @@ static void test_offset_and_orientation_change(void)
                 t_rest = t - 4.0;
             }
             if (k + 1u == 200u * 64u) {
-                double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
-                double qf[4];
-                double qq[4];
-                quat_f(&p, qf);
-                quat_q(&p, qq);
-                const double df = incl_to_acc(qf, v) * RAD2DEG;
-                const double dq = incl_to_acc(qq, v) * RAD2DEG;
+                const double v[3] = {u[0] + zg[0], u[1] + zg[1], u[2] + zg[2]};
+                double df;
+                double dq;
+                pair_up_err(&p, v, &df, &dq);
                 const double eb = fmax(fabs(p.f.bias[2] - (b0[2] + 0.08)),
                                        fabs(p.q.bias[2] / Q24 - (b0[2] + 0.08)));
                 test_figure("offset change while turned",
