@@ -2015,12 +2015,6 @@ static void test_quat_kernel(void)
 
 /* ---- many matrices: the single call's statuses and bits ---- */
 
-/* The nearest Q30 integer to v (for the entries the threshold family sets). */
-static int32_t q30_near(ld v)
-{
-    return (int32_t)llroundl(v);
-}
-
 /*
  * Matrix k of the mixed Q30 set: rotations, near and at the lock, quarter
  * turns (exact 0 and +-2^30 entries), |sin theta| (Cardanian) or |cos theta|
@@ -2041,6 +2035,7 @@ static void many_matrix_q30(int s, int32_t m[9])
     ld theta = eu ? rng_range(0, REF_PI) : rng_range(-REF_PI / 2, REF_PI / 2);
     const int upper = (int)(rng_next() & 1u);
     const ld sgn = (rng_next() & 1u) ? 1.0L : -1.0L;
+    int32_t fast_entry = 0; /* family 3: |the entry that decides psi's path| */
     if (family == 1) {
         /* near the lock, or at it */
         const int k = (int)(rng_next() % 10);
@@ -2053,7 +2048,8 @@ static void many_matrix_q30(int s, int32_t m[9])
     } else if (family == 3) {
         /* the entry that decides psi's path (Cardanian t31 = sin theta, Eulerian t11 =
          * cos theta) at FAST_MAX + d */
-        const ld v = ((ld)FAST_MAX + (ld)((int)(rng_next() % 7) - 3)) / 1073741824.0L;
+        fast_entry = (int32_t)FAST_MAX + (int32_t)(rng_next() % 7) - 3;
+        const ld v = (ld)fast_entry / 1073741824.0L;
         theta = eu ? (sgn > 0 ? acosl(v) : REF_PI - acosl(v)) : sgn * asinl(v);
     } else if (family == 4) {
         /* the length of phi's row (|cos theta| or |sin theta|) at the lock threshold + d */
@@ -2084,8 +2080,7 @@ static void many_matrix_q30(int s, int32_t m[9])
     if (family == 3) {
         const cardan_seq_info *si = &cardan_seq_table[seq_of(s)];
         int32_t *e = &m[si->idx[eu ? 0 : 6]];
-        const ld v = ((ld)FAST_MAX + (ld)((int)(rng_next() % 7) - 3));
-        *e = (*e < 0 ? -1 : 1) * q30_near(v); /* exactly (rounding the angle may miss by 1) */
+        *e = *e < 0 ? -fast_entry : fast_entry; /* exactly (rounding the angle may miss by 1) */
     } else if (family == 6) {
         /* one entry off by up to +-2^b LSB, b in 0..21 (tolerance: 1073742) */
         const int64_t r = (int64_t)1 << (rng_next() % 22);
