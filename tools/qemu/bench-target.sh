@@ -50,6 +50,7 @@ for img in "$@"; do
         continue
     fi
     grep '^window ' "$out/$cpu.out" | awk '{print $2, $3}' >"$labels"
+    grep '^# ' "$out/$cpu.out"
     if [ "$(wc -l <"$labels")" -ne "$(wc -l <"$counts")" ]; then
         echo "bench-target: $cpu: $(wc -l <"$labels") labels but $(wc -l <"$counts") counts"
         status=1

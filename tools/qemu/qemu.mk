@@ -196,7 +196,11 @@ endif
 
 # make bench-target: the bench images.
 $(TGT)/m4f/bench_cardan.elf: $(TGT)/m4f/obj/host_tests/target/bench_cardan.o \
-	$(TARGET_FLOAT_SRCS:%.c=$(TGT)/m4f/obj/%.o)
+	$(TGT)/m4f/obj/host_tests/target/bench_floor.o $(TARGET_FLOAT_SRCS:%.c=$(TGT)/m4f/obj/%.o)
+# the floor kernel may fuse multiply-adds (the library may not: FPFLAGS)
+$(TGT)/m4f/obj/host_tests/target/bench_floor.o: TARGET_DEFS := -ffp-contract=fast
+$(TGT)/m4f/obj/host_tests/target/bench_floor.o $(TGT)/m4f/obj/host_tests/target/bench_cardan.o: \
+	host_tests/target/bench_floor.h
 $(TGT)/m0/bench_cardan.elf: $(TGT)/m0/obj/host_tests/target/bench_cardan.o \
 	$(TARGET_FIXED_SRCS:%.c=$(TGT)/m0/obj/%.o)
 
