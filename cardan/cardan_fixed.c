@@ -1708,7 +1708,7 @@ int32_t cardan_bam_from_cdeg(int16_t cdeg)
 int16_t cardan_bam_to_bam16(int32_t bam)
 {
     const uint32_t u = (uint32_t)((uint32_t)bam + 0x8000u) >> 16;
-    return u <= 0x7FFFu ? (int16_t)u : (int16_t)((int32_t)u - 65536);
+    return (int16_t)(u <= 0x7FFFu ? (int32_t)u : (int32_t)u - 65536);
 }
 
 cardan_status cardan_quat_q14_from_q30(const int32_t q30[4], int16_t q14[4])

@@ -21,7 +21,10 @@ const char *cardan_seq_name(cardan_seq seq)
 
 static char upper(char c)
 {
-    return (c >= 'a' && c <= 'z') ? (char)(c - 'a' + 'A') : c;
+    if (c >= 'a' && c <= 'z') {
+        return (char)(c - 'a' + 'A');
+    }
+    return c;
 }
 
 cardan_status cardan_seq_parse(const char *name, cardan_seq *seq)

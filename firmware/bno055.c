@@ -124,7 +124,7 @@ static void decode_info(const uint8_t b[STATUS_LEN], uint64_t t, bno055_info *in
 
 static bno055_status read_info(bno055_dev *dev, bno055_info *info)
 {
-    uint8_t b[STATUS_LEN];
+    uint8_t b[STATUS_LEN] = {0};
     uint64_t t = 0;
     bno055_status st = rd(dev, BNO055_REG_CALIB_STAT, b, sizeof(b));
     if (st == BNO055_OK) {
@@ -288,7 +288,7 @@ static int readback_ok(const bno055_config *c, const uint8_t b[CONFIG_LEN])
 static bno055_status run_step(bno055_dev *dev, uint64_t now, int *done)
 {
     const bno055_config *c = &dev->cfg;
-    uint8_t b[CONFIG_LEN];
+    uint8_t b[CONFIG_LEN] = {0};
     bno055_info info;
     bno055_status st;
     *done = 0;
@@ -789,7 +789,7 @@ uint32_t bno055_mode_period_us(uint8_t mode)
         return 1000000u / BNO055_FUSION_ODR_COMPASS_HZ;
     case BNO055_OPR_MODE_M4G:
         return 1000000u / BNO055_FUSION_ODR_M4G_HZ;
-    case BNO055_OPR_MODE_NDOF_FMC_OFF:
+    case BNO055_OPR_MODE_NDOF_FMC_OFF: /* NOLINT(bugprone-branch-clone): the same rate as NDOF */
         return 1000000u / BNO055_FUSION_ODR_NDOF_FMC_OFF_HZ;
     case BNO055_OPR_MODE_NDOF:
         return 1000000u / BNO055_FUSION_ODR_NDOF_HZ;

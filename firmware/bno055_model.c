@@ -49,7 +49,7 @@ static uint32_t period_us(uint8_t mode)
         return 1000000u / BNO055_FUSION_ODR_COMPASS_HZ;
     case BNO055_OPR_MODE_M4G:
         return 1000000u / BNO055_FUSION_ODR_M4G_HZ;
-    case BNO055_OPR_MODE_IMU:
+    case BNO055_OPR_MODE_IMU: /* NOLINT(bugprone-branch-clone): datasheet rates */
         return 1000000u / BNO055_FUSION_ODR_IMU_HZ;
     case BNO055_OPR_MODE_NDOF_FMC_OFF:
         return 1000000u / BNO055_FUSION_ODR_NDOF_FMC_OFF_HZ;

@@ -55,7 +55,7 @@ static int16_t get_i16(const uint8_t *p)
 {
     uint16_t u = get_u16(p);
     /* portable two's complement decode without implementation-defined conversion */
-    return (u >= 0x8000u) ? (int16_t)((int32_t)u - 65536) : (int16_t)u;
+    return (int16_t)(u >= 0x8000u ? (int32_t)u - 65536 : (int32_t)u);
 }
 #endif
 

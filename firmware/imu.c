@@ -307,7 +307,9 @@ int32_t imu_temp_mdeg(const imu_sample *s)
 /*
  * One pipeline step (read, fusion, matrix, angles), written once and
  * instantiated for the float path and the Q24/Q30 fixed-point path.
+ * (NAME and the types are declarators: they cannot be parenthesised.)
  */
+/* NOLINTBEGIN(bugprone-macro-parentheses) */
 #define IMU_PIPELINE_STEP(NAME, FUS_T, OUT_T, ELEM, TO_UNITS, FUS_UPDATE, FUS_QUAT, MAT_FROM_QUAT, \
                           ANGLES_FROM_MAT)                                                         \
     int NAME(imu_dev *dev, FUS_T *fus, cardan_seq seq, uint32_t timeout_us, OUT_T *out)            \
@@ -337,6 +339,7 @@ int32_t imu_temp_mdeg(const imu_sample *s)
         }                                                                                          \
         return IMU_OK;                                                                             \
     }
+/* NOLINTEND(bugprone-macro-parentheses) */
 
 IMU_PIPELINE_STEP(imu_pipeline_step_f, fusion_f, imu_output_f, float, imu_sample_to_float,
                   fusion_update_f, fusion_quat_f, cardan_matrix_from_quat_f,

@@ -30,7 +30,7 @@ static int16_t f_to_q14(float v)
     const float ax = x < 0.0f ? -x : x;
     int32_t r;
     if (!(ax < 32767.0f)) {
-        return ax >= 32767.0f ? (int16_t)(x < 0.0f ? -32767 : 32767) : (int16_t)0;
+        return (int16_t)(ax >= 32767.0f ? (x < 0.0f ? -32767 : 32767) : 0);
     }
     r = (int32_t)(ax + 0.5f);
     return (int16_t)(x < 0.0f ? -r : r);

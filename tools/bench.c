@@ -114,6 +114,13 @@ int main(int argc, char **argv)
     if (td == NULL || tf == NULL || tq == NULL || out == NULL || qd == NULL || qf == NULL ||
         qq == NULL) {
         fprintf(stderr, "bench: out of memory\n");
+        free(td);
+        free(tf);
+        free(tq);
+        free(out);
+        free(qd);
+        free(qf);
+        free(qq);
         return 1;
     }
     for (long k = 0; k < n; k++) {

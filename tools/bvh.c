@@ -73,7 +73,10 @@ static const char *bvh_tok_text(const bvh_lexer *lx, char buf[40])
     size_t n = lx->tok_len < 32 ? lx->tok_len : 32;
     for (size_t i = 0; i < n; i++) {
         char c = lx->tok[i];
-        buf[i] = (c >= 0x20 && c < 0x7f) ? c : '?';
+        if (c < 0x20 || c >= 0x7f) {
+            c = '?';
+        }
+        buf[i] = c;
     }
     buf[n] = '\0';
     return buf;

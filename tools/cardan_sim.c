@@ -516,7 +516,9 @@ int main(int argc, char **argv)
         }
         sn->next_us = next > clk->now_us ? next : clk->now_us + 1;
     }
-    qsort(fr, nfr, sizeof *fr, frame_cmp);
+    if (nfr > 1) {
+        qsort(fr, nfr, sizeof *fr, frame_cmp);
+    }
     /* each output reports its own error; any of them makes the exit status 1 */
     int rc = 0;
     if (truth != NULL) {

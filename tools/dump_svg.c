@@ -126,7 +126,9 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
                 y0 + ph / 2, y0 + ph / 2);
         svg_text(fp, names[a]);
         fputs(" (deg)</text>\n", fp);
-        for (double v = vlo; v <= vhi + 1e-9 * step; v += step) {
+        /* ticks from an integer count: no rounding drift from repeated sums */
+        for (int i = 0; vlo + (double)i * step <= vhi + 1e-9 * step; i++) {
+            const double v = vlo + (double)i * step;
             double y = y0 + ph - (v - vlo) / (vhi - vlo) * ph;
             fprintf(fp,
                     "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#dddddd\"/>"
@@ -134,7 +136,9 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
                     SVG_LEFT, y, SVG_LEFT + pw, y, SVG_LEFT - 6, y + 4, fabs(v) < 1e-9 ? 0.0 : v);
         }
         double ts = svg_step(t1 - t0);
-        for (double t = ceil(t0 / ts) * ts; t <= t1 + 1e-9 * ts; t += ts) {
+        const double tfirst = ceil(t0 / ts) * ts;
+        for (int i = 0; tfirst + (double)i * ts <= t1 + 1e-9 * ts; i++) {
+            const double t = tfirst + (double)i * ts;
             double x = SVG_LEFT + (t - t0) / (t1 - t0) * pw;
             fprintf(fp,
                     "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eeeeee\"/>"

@@ -191,7 +191,7 @@ static int parse_args(int argc, char **argv, options *o)
                 fprintf(stderr, "cardan-node: --addr %s: too long\n", val);
                 return -1;
             }
-            strcpy(buf, val);
+            memcpy(buf, val, strlen(val) + 1);
             comma = strchr(buf, ',');
             if (comma != NULL) {
                 *comma = '\0';

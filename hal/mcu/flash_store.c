@@ -308,7 +308,7 @@ static hal_status live_records(const flash_store *st, uint16_t skip_key, int cop
         uint32_t at = 0;
         uint32_t n;
         rec_head rh;
-        rec_head newest;
+        rec_head newest = {0, 0, 0};
         if (st->dev->read(st->dev->ctx, page_base(st, st->active) + off, b, DW) != HAL_OK) {
             return HAL_ERR_IO;
         }

@@ -259,12 +259,11 @@ void mcu_gpio_exti_irq(mcu_gpio *g)
             if ((pend & (1u << pin)) == 0u || !q->used) {
                 continue;
             }
-            if (q->edges == HAL_EDGE_RISING) {
+            /* both edges, one pending bit: the level tells */
+            if (q->edges == HAL_EDGE_RISING ||
+                (q->edges != HAL_EDGE_FALLING &&
+                 ((g->cfg.port[q->line / 16u][GPIO_IDR] >> pin) & 1u) != 0u)) {
                 rise |= 1u << pin;
-            } else if (q->edges == HAL_EDGE_FALLING) {
-                fall |= 1u << pin;
-            } else if ((g->cfg.port[q->line / 16u][GPIO_IDR] >> pin) & 1u) {
-                rise |= 1u << pin; /* both edges, one pending bit: the level tells */
             } else {
                 fall |= 1u << pin;
             }

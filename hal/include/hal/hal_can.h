@@ -147,7 +147,7 @@ static inline int hal_can_filter_match(const hal_can_filter *flt, const hal_can_
 static inline hal_status hal_can_send(const hal_can *can, const hal_can_frame *frame,
                                       uint32_t timeout_us)
 {
-    if (can == NULL || can->ops == NULL || !hal_can_frame_valid(frame) ||
+    if (can == NULL || can->ops == NULL || frame == NULL || !hal_can_frame_valid(frame) ||
         (frame->flags & HAL_CAN_FLAG_ESI) != 0u) {
         return HAL_ERR_ARG;
     }

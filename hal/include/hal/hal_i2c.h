@@ -47,16 +47,17 @@ typedef struct hal_i2c {
     void *ctx;
 } hal_i2c;
 
-/** Checks the arguments common to every transfer (internal to the wrappers). */
-static inline hal_status hal_i2c_check_(const hal_i2c *bus, uint8_t addr7, const void *wr,
-                                        size_t wr_len, const void *rd, size_t rd_len)
+/** Checks the arguments common to every transfer and runs it (internal to the wrappers). */
+static inline hal_status hal_i2c_xfer_(const hal_i2c *bus, uint8_t addr7, const uint8_t *wr,
+                                       size_t wr_len, uint8_t *rd, size_t rd_len,
+                                       uint32_t timeout_us)
 {
     if (bus == NULL || bus->ops == NULL || bus->ops->transfer == NULL || addr7 > HAL_I2C_ADDR_MAX ||
         wr_len > HAL_I2C_MAX_LEN || rd_len > HAL_I2C_MAX_LEN || (wr_len > 0 && wr == NULL) ||
         (rd_len > 0 && rd == NULL)) {
         return HAL_ERR_ARG;
     }
-    return HAL_OK;
+    return bus->ops->transfer(bus->ctx, addr7, wr, wr_len, rd, rd_len, timeout_us);
 }
 
 /**
@@ -67,11 +68,7 @@ static inline hal_status hal_i2c_check_(const hal_i2c *bus, uint8_t addr7, const
 static inline hal_status hal_i2c_write(const hal_i2c *bus, uint8_t addr7, const uint8_t *data,
                                        size_t len, uint32_t timeout_us)
 {
-    hal_status st = hal_i2c_check_(bus, addr7, data, len, NULL, 0);
-    if (bus == NULL || st != HAL_OK || len == 0) {
-        return st != HAL_OK ? st : HAL_ERR_ARG;
-    }
-    return bus->ops->transfer(bus->ctx, addr7, data, len, NULL, 0, timeout_us);
+    return len == 0 ? HAL_ERR_ARG : hal_i2c_xfer_(bus, addr7, data, len, NULL, 0, timeout_us);
 }
 
 /**
@@ -81,11 +78,7 @@ static inline hal_status hal_i2c_write(const hal_i2c *bus, uint8_t addr7, const 
 static inline hal_status hal_i2c_read(const hal_i2c *bus, uint8_t addr7, uint8_t *data, size_t len,
                                       uint32_t timeout_us)
 {
-    hal_status st = hal_i2c_check_(bus, addr7, NULL, 0, data, len);
-    if (bus == NULL || st != HAL_OK || len == 0) {
-        return st != HAL_OK ? st : HAL_ERR_ARG;
-    }
-    return bus->ops->transfer(bus->ctx, addr7, NULL, 0, data, len, timeout_us);
+    return len == 0 ? HAL_ERR_ARG : hal_i2c_xfer_(bus, addr7, NULL, 0, data, len, timeout_us);
 }
 
 /**
@@ -98,11 +91,10 @@ static inline hal_status hal_i2c_write_read(const hal_i2c *bus, uint8_t addr7, c
                                             size_t wr_len, uint8_t *rd, size_t rd_len,
                                             uint32_t timeout_us)
 {
-    hal_status st = hal_i2c_check_(bus, addr7, wr, wr_len, rd, rd_len);
-    if (bus == NULL || st != HAL_OK || wr_len == 0 || rd_len == 0) {
-        return st != HAL_OK ? st : HAL_ERR_ARG;
+    if (wr_len == 0 || rd_len == 0) {
+        return HAL_ERR_ARG;
     }
-    return bus->ops->transfer(bus->ctx, addr7, wr, wr_len, rd, rd_len, timeout_us);
+    return hal_i2c_xfer_(bus, addr7, wr, wr_len, rd, rd_len, timeout_us);
 }
 
 /**
@@ -111,11 +103,7 @@ static inline hal_status hal_i2c_write_read(const hal_i2c *bus, uint8_t addr7, c
  */
 static inline hal_status hal_i2c_probe(const hal_i2c *bus, uint8_t addr7, uint32_t timeout_us)
 {
-    hal_status st = hal_i2c_check_(bus, addr7, NULL, 0, NULL, 0);
-    if (bus == NULL || st != HAL_OK) {
-        return st;
-    }
-    return bus->ops->transfer(bus->ctx, addr7, NULL, 0, NULL, 0, timeout_us);
+    return hal_i2c_xfer_(bus, addr7, NULL, 0, NULL, 0, timeout_us);
 }
 
 #ifdef __cplusplus
