@@ -124,7 +124,7 @@ static int parse_bo(const char *p, dbc_db *db, int line, char *err, size_t errle
     long dlc;
     if ((p = read_double(p, &idv)) == NULL || (p = read_ident(p, m.name, sizeof(m.name))) == NULL ||
         (p = expect(p, ':')) == NULL || (p = read_long(p, &dlc)) == NULL ||
-        (p = read_ident(p, m.sender, sizeof(m.sender))) == NULL) {
+        read_ident(p, m.sender, sizeof(m.sender)) == NULL) {
         set_err(err, errlen, line, "malformed BO_");
         return -1;
     }
@@ -200,7 +200,7 @@ static int parse_sg(const char *p, dbc_db *db, int line, char *err, size_t errle
         (p = expect(p, ')')) == NULL || (p = expect(p, '[')) == NULL ||
         (p = read_double(p, &mn)) == NULL || (p = expect(p, '|')) == NULL ||
         (p = read_double(p, &mx)) == NULL || (p = expect(p, ']')) == NULL ||
-        (p = read_string(p, s.unit, sizeof(s.unit))) == NULL) {
+        read_string(p, s.unit, sizeof(s.unit)) == NULL) {
         set_err(err, errlen, line, "malformed SG_ %s scaling/range/unit", s.name);
         return -1;
     }

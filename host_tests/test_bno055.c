@@ -681,7 +681,7 @@ static void test_model_quantisation_and_snapshot(void)
     /* values chosen at and around ties: v * 2^14 = 0.5, -0.5, 1.4999, -2.5, 16384 */
     double c[4] = {1.0, 0.5 / 16384.0, -2.5 / 16384.0, 1.4999 / 16384.0};
     const int16_t want[4] = {16384, 1, -3, 1};
-    uint8_t reg = BNO055_REG_QUA_DATA_W_LSB, b[8];
+    uint8_t reg = BNO055_REG_QUA_DATA_W_LSB, b[8] = {0};
     int i;
 
     setup(0, motion_const, c);

@@ -265,9 +265,9 @@ static void test_cmu_131_03(void)
     CHECK(n_zyx == 19 && n_zxy == 12, "orders: %d ZYX, %d ZXY", n_zyx, n_zxy);
 
     const int nj = f->njoints;
-    long double *g = malloc((size_t)nj * 9 * sizeof *g);
-    double *tg = malloc((size_t)nj * 9 * sizeof *tg);
-    double *tfk = malloc((size_t)nj * 9 * sizeof *tfk);
+    long double *g = calloc((size_t)nj * 9, sizeof *g);
+    double *tg = calloc((size_t)nj * 9, sizeof *tg);
+    double *tfk = calloc((size_t)nj * 9, sizeof *tfk);
     CHECK(g != NULL && tg != NULL && tfk != NULL, "malloc");
     double worst = 0.0;
     double worst_fk = 0.0;

@@ -849,7 +849,7 @@ static void test_tracker_rebase(void)
         const double theta = 0.4 * sin(0.01 * k);
         const double psi = -2.0 * M_PI * 7.0 * k / 5000.0 - 0.2;
         double t[9];
-        cardan_angles oa, ob;
+        cardan_angles oa = {0}, ob = {0};
         (void)cardan_matrix_from_angles(CARDAN_XYZ, phi, theta, psi, t);
         CHECK(cardan_tracker_update(&a, t, &oa) == CARDAN_OK &&
                   cardan_tracker_update(&b, t, &ob) == CARDAN_OK,
@@ -1277,7 +1277,7 @@ static void test_quat_extraction_exact(void)
             }
             cardan_angles_f r;
             CHECK(cardan_angles_from_quat_f(seq, qs, &r, NULL) == CARDAN_OK &&
-                      ref_angdiff(r.phi, rf0.phi) < 1e-6 && fabs(r.theta - rf0.theta) < 1e-6 &&
+                      ref_angdiff(r.phi, rf0.phi) < 1e-6 && fabsf(r.theta - rf0.theta) < 1e-6 &&
                       ref_angdiff(r.psi, rf0.psi) < 1e-6,
                   "%s float scale %g", seq_names[s], (double)fscales[k]);
         }

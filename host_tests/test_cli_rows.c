@@ -139,17 +139,26 @@ static void test_nonfinite_and_range(void)
     check_error("1 2 0x1p1024", 12, 3, CLI_ROW_ERR_RANGE, "field 3 is out of range: '0x1p1024'");
 }
 
+#define LONG_TAIL 64 /* bytes after the padding of test_long_lines's line */
+
+/* Writes tail (with its NUL) after the pad bytes of a line of pad + LONG_TAIL bytes. */
+static void put_tail(char *line, size_t pad, const char *tail)
+{
+    const int n = snprintf(line + pad, LONG_TAIL, "%s", tail);
+    CHECK(n >= 0 && (size_t)n < LONG_TAIL, "tail '%s' fits", tail);
+}
+
 static void test_long_lines(void)
 {
     /* 1 MB of white space before the fields, no limit on line length */
     const size_t pad = (size_t)1 << 20;
-    char *line = malloc(pad + 64);
+    char *line = malloc(pad + LONG_TAIL);
     CHECK(line != NULL, "malloc");
     if (line == NULL) {
         return;
     }
     memset(line, ' ', pad);
-    strcpy(line + pad, "1,2, 3\n");
+    put_tail(line, pad, "1,2, 3\n");
     double v[3];
     cli_row_error e;
     CHECK(cli_row_parse(line, strlen(line), v, 3, &e) == CLI_ROW_OK, "padded line");
@@ -158,11 +167,11 @@ static void test_long_lines(void)
     memset(line, '0', pad);
     line[0] = '1';
     line[1] = '.';
-    strcpy(line + pad, "1 2 3");
+    put_tail(line, pad, "1 2 3");
     CHECK(cli_row_parse(line, strlen(line), v, 3, &e) == CLI_ROW_OK && v[0] == 1.0, "long number");
     /* a 1 MB bad field: its text is cut in the message */
     memset(line, 'a', pad);
-    strcpy(line + pad, " 2 3");
+    put_tail(line, pad, " 2 3");
     check_error(line, strlen(line), 3, CLI_ROW_ERR_NUMBER,
                 "field 1 is not a number: 'aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa...'");
     CHECK(cli_row_parse(line, strlen(line), v, 3, &e) == CLI_ROW_ERR_NUMBER && e.text_len == pad,

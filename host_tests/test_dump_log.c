@@ -50,6 +50,14 @@ static void test_classic(void)
           "skip");
 }
 
+/* Appends s to the string in buf (size bytes), checking that it fits. */
+static void append(char *buf, size_t size, const char *s)
+{
+    const size_t len = strlen(buf);
+    const int n = snprintf(buf + len, size - len, "%s", s);
+    CHECK(n >= 0 && (size_t)n < size - len, "'%s' fits after %zu bytes", s, len);
+}
+
 static void test_fd(void)
 {
     dump_log_line l;
@@ -59,14 +67,14 @@ static void test_fd(void)
           "fd 8");
     char buf[200] = "(1.500000) can0 181##0";
     for (int i = 0; i < 12; i++) {
-        strcat(buf, "AA");
+        append(buf, sizeof buf, "AA");
     }
     CHECK(parse(buf, &l) == DUMP_LOG_OK && l.frame.len == 12, "fd 12");
-    strcat(buf, "BB");
+    append(buf, sizeof buf, "BB");
     CHECK(parse(buf, &l) == DUMP_LOG_ERR_LEN, "fd 13 is not an FD length");
     char big[300] = "(1.500000) can0 181##0";
     for (int i = 0; i < 65; i++) {
-        strcat(big, "CC");
+        append(big, sizeof big, "CC");
     }
     CHECK(parse(big, &l) == DUMP_LOG_ERR_LEN, "fd 65");
     CHECK(parse("(1.500000) can0 181##", &l) == DUMP_LOG_ERR_DATA, "fd without flags");
@@ -149,11 +157,11 @@ static void test_format_round_trip(void)
               memcmp(l.frame.data, f.data, 8) == 0,
           "round trip");
     f.flags = CANP_FRAME_FD;
-    n = dump_log_format(0, "can0", &f, buf, sizeof buf);
+    (void)dump_log_format(0, "can0", &f, buf, sizeof buf);
     CHECK(strcmp(buf, "(0.000000) can0 281##00011223344556677\n") == 0, "fd '%s'", buf);
     f.flags = CANP_FRAME_EXT | CANP_FRAME_RTR;
     f.id = 0x1ABCDEF;
-    n = dump_log_format(0, "can0", &f, buf, sizeof buf);
+    (void)dump_log_format(0, "can0", &f, buf, sizeof buf);
     CHECK(strcmp(buf, "(0.000000) can0 01ABCDEF#R8\n") == 0, "ext rtr '%s'", buf);
     f.flags = 0;
     f.len = 9;

@@ -418,7 +418,8 @@ static void test_grid(void)
                     ref_matrix(seq_names[s], phi, theta, psi, t);
                     int32_t m[9];
                     matrix_q30(t, m);
-                    const int at_lock = eu ? (j == 0 || j == 24) : (j == 0 || j == 24);
+                    /* theta 0 or pi (Euler), -pi/2 or pi/2 (Cardan): j 0 or 24 for both */
+                    const int at_lock = j == 0 || j == 24;
                     if (at_lock) {
                         const int sigma = lock_sigma[s][j == 24];
                         const ld combo = phi + (ld)sigma * psi;
@@ -997,7 +998,7 @@ static void test_tracker_rebase_q(void)
         const ld psi = -2.0L * 3.14159265358979323846264338327950288L * 9.0L * k / 4000.0L;
         ref_matrix("ZXZ", phi, 0.8L + 0.5L * sinl(0.01L * k), psi, t);
         matrix_q30(t, m);
-        cardan_angles_q64 oa, ob;
+        cardan_angles_q64 oa = {0}, ob = {0};
         CHECK(cardan_tracker_update_q(&a, m, &oa) == CARDAN_OK &&
                   cardan_tracker_update_q(&b, m, &ob) == CARDAN_OK,
               "update %d", k);

@@ -408,7 +408,7 @@ static void test_model_quantisation(void)
     fixture fx;
     double rate = 10.0; /* rad/s: beyond +-250 deg/s */
     uint8_t reg = 0x3B;
-    uint8_t b[14];
+    uint8_t b[14] = {0};
     uint64_t t[32];
     size_t n;
     size_t i;

@@ -83,8 +83,8 @@ static const uint8_t dlc_len[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 3
 static void elem_decode(const uint32_t *e, hal_can_frame *f, int rx)
 {
     memset(f, 0, sizeof *f);
-    int xtd = (e[0] >> 30) & 1u;
-    int fdf = (e[1] >> 21) & 1u;
+    int xtd = (int)((e[0] >> 30) & 1u);
+    int fdf = (int)((e[1] >> 21) & 1u);
     f->id = xtd ? (e[0] & 0x1FFFFFFFu) : ((e[0] >> 18) & 0x7FFu);
     f->flags = (uint8_t)((xtd ? HAL_CAN_FLAG_EXT : 0u) | (fdf ? HAL_CAN_FLAG_FD : 0u));
     if (fdf && ((e[1] >> 20) & 1u)) {
@@ -826,7 +826,7 @@ static void test_state(void)
     sim_reset();
     mcu_fdcan_config c = cfg_classic();
     CHECK(open_with(&c) == HAL_OK, "init");
-    hal_can_status st;
+    hal_can_status st = {0};
     S.regs[R_ECR] = (5u << 8) | 3u;
     CHECK(hal_can_get_state(&can, &st) == HAL_OK, "state");
     CHECK(st.state == HAL_CAN_ERROR_ACTIVE && st.tx_errors == 3u && st.rx_errors == 5u &&

@@ -224,13 +224,13 @@ static void edges_common(mcu_exti_kind kind)
         drive(&G, drdy, 0); /* falling: not enabled, nothing pends */
     }
     for (int i = 0; i < 3; i++) {
-        hal_gpio_event ev;
+        hal_gpio_event ev = {0};
         CHECK(hal_gpio_wait_edge(&GP, drdy, HAL_EDGE_RISING, 0, &ev) == HAL_OK, "event %d", i);
         CHECK(ev.edge == HAL_EDGE_RISING, "rising");
         CHECK(ev.timestamp_us == stamps[i], "stamp %llu, edge at %llu",
               (unsigned long long)ev.timestamp_us, (unsigned long long)stamps[i]);
     }
-    hal_gpio_event ev;
+    hal_gpio_event ev = {0};
     CHECK(hal_gpio_wait_edge(&GP, drdy, HAL_EDGE_FALLING, 100, &ev) == HAL_ERR_STATE,
           "falling not requested");
     CHECK(hal_gpio_wait_edge(&GP, LINE(1, 8), HAL_EDGE_RISING, 100, &ev) == HAL_ERR_STATE,
@@ -305,7 +305,7 @@ static void test_both_edges_g0(void)
     drive(&G, l, 1);
     drive(&G, l, 0);
     run_irq(&G);
-    hal_gpio_event a, b;
+    hal_gpio_event a = {0}, b = {0};
     CHECK(hal_gpio_wait_edge(&GP, l, HAL_EDGE_BOTH, 0, &a) == HAL_OK &&
               hal_gpio_wait_edge(&GP, l, HAL_EDGE_BOTH, 0, &b) == HAL_OK,
           "two events");

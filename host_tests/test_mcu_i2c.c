@@ -425,7 +425,7 @@ static void test_write_read(void)
 {
     setup();
     uint8_t reg = 0x20;
-    uint8_t buf[8];
+    uint8_t buf[8] = {0};
     CHECK(hal_i2c_write_read(&BUS, 0x28, &reg, 1, buf, 8, 1000) == HAL_OK, "write_read");
     int bad = 0;
     for (unsigned i = 0; i < 8; i++) {

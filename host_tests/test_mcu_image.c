@@ -197,9 +197,9 @@ static int map_soft_float_members(char *names, size_t size)
         if ((strstr(member, "sf") != NULL || strstr(member, "df") != NULL) &&
             strstr(names, member) == NULL) {
             found++;
-            if (strlen(names) + strlen(member) + 2 < size) {
-                strcat(names, member);
-                strcat(names, " ");
+            const size_t used = strlen(names);
+            if (used + strlen(member) + 2 < size) { /* a name that does not fit is left out */
+                (void)snprintf(names + used, size - used, "%s ", member);
             }
         }
     }

@@ -2238,11 +2238,12 @@ static void test_bno055_reinit_keeps_schedule(void)
 static void test_fixed_only_refuses_float_path(void)
 {
     fixture *f = &fx_storage;
-    canp_ack a;
+    canp_ack a = {0};
     canp_status_msg s;
     node_config cfg;
     uint16_t bad = 0xFFFF;
     start_default(f, 2, 21);
+    /* NOLINTNEXTLINE(clang-analyzer-deadcode.DeadStores): read below the NODE_HAS_FLOAT return */
     size_t from = f->nlog;
     CHECK(fx_cmd_bytes(f, CANP_CMD_SET_MODE, 0x31, 1, NODE_PATH_FLOAT, 0, 0, &a), "no ACK");
     node_get_counters(&f->n, NULL, NULL, &bad);

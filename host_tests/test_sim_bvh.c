@@ -139,6 +139,7 @@ int main(int argc, char **argv)
     cardan_seq seq;
     if (jd < 0 || f.joint[jd].parent < 0 || cardan_seq_parse(argv[3], &seq) != CARDAN_OK) {
         fprintf(stderr, "FAIL: joint or sequence\n");
+        bvh_free(&f);
         return 1;
     }
     int jp = f.joint[jd].parent;
@@ -148,6 +149,10 @@ int main(int argc, char **argv)
     long double(*qd)[4] = malloc((size_t)f.nframes * sizeof *qd);
     long double *g = malloc((size_t)f.njoints * 9 * sizeof *g);
     if (qp == NULL || qd == NULL || g == NULL) {
+        free(qp);
+        free(qd);
+        free(g);
+        bvh_free(&f);
         return 1;
     }
     for (long fr = 0; fr < f.nframes; fr++) {
@@ -177,6 +182,16 @@ int main(int argc, char **argv)
     FILE *cf = fopen(argv[5], "r");
     if (tf == NULL || cf == NULL) {
         fprintf(stderr, "FAIL: cannot open truth or rows\n");
+        if (tf != NULL) {
+            fclose(tf);
+        }
+        if (cf != NULL) {
+            fclose(cf);
+        }
+        free(qp);
+        free(qd);
+        free(g);
+        bvh_free(&f);
         return 1;
     }
     long cap = 1 << 16, nt = 0;

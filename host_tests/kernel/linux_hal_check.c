@@ -151,7 +151,7 @@ static void test_can_sent_frames_reach_a_second_socket(void)
     hal_linux_can c;
     hal_can can;
     hal_can_frame f;
-    struct canfd_frame r;
+    struct canfd_frame r = {0};
     int s;
     ssize_t n;
     uint8_t i;
@@ -288,7 +288,7 @@ static void test_can_filters(void)
 {
     hal_linux_can c;
     hal_can can;
-    hal_can_frame f;
+    hal_can_frame f = {0};
     const hal_can_filter flt[2] = {{0x100, 0x7FF, HAL_CAN_FILTER_STD},
                                    {0x18000000, 0x1F000000, HAL_CAN_FILTER_EXT}};
     const hal_can_filter any = {0x100, 0x7FF, HAL_CAN_FILTER_ANY};
@@ -343,7 +343,7 @@ static void test_can_error_frames_set_the_state(void)
 {
     hal_linux_can c;
     hal_can can;
-    hal_can_status st;
+    hal_can_status st = {0};
     hal_can_frame f;
     int s;
     int i;
@@ -402,7 +402,7 @@ static void test_can_down_up_ends_bus_off(void)
 {
     hal_linux_can c;
     hal_can can;
-    hal_can_status st;
+    hal_can_status st = {0};
     hal_can_frame f;
     struct canfd_frame r;
     char cmd[200];
@@ -722,7 +722,7 @@ static void test_gpio_edges_reach_wait_edge_with_timestamps(void)
 {
     hal_linux_gpio g;
     hal_gpio gpio;
-    hal_gpio_event ev;
+    hal_gpio_event ev = {0};
     uint64_t t0, t1, t2, t3;
     uint8_t v = 9;
     if (!in_guest() || !gpio_open(&g, &gpio)) {

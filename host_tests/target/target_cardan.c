@@ -378,7 +378,7 @@ static void dump_fixed(void)
             r[a] = 0;
             r[b] = 0;
         } else {
-            q[a] = (i % 3 == 1) ? q[b] : (int16_t)-q[b];
+            q[a] = (int16_t)((i % 3 == 1) ? q[b] : -q[b]); /* |q[b]| <= 16384 */
             r[a] = (i % 3 == 1) ? r[b] : -r[b];
         }
         if (i % 16 == 15) {

@@ -64,6 +64,25 @@ static int push(line_list *l, const char *s)
     return 0;
 }
 
+static void free_lines(line_list *l)
+{
+    for (size_t i = 0; i < l->n; i++) {
+        free(l->lines[i]);
+    }
+    free(l->lines);
+    l->lines = NULL;
+    l->n = 0;
+    l->cap = 0;
+}
+
+static void free_all(line_list *hq, line_list *hf, line_list *tq, line_list *tf)
+{
+    free_lines(hq);
+    free_lines(hf);
+    free_lines(tq);
+    free_lines(tf);
+}
+
 /* Reads the lines starting with "Q " into q and "F " into f. */
 static int read_dump(const char *path, line_list *q, line_list *f)
 {
@@ -185,6 +204,7 @@ int main(int argc, char **argv)
     line_list hq = {0}, hf = {0}, tq = {0}, tf = {0};
     if (read_dump(argv[1], &hq, &hf) != 0 || read_dump(argv[2], &tq, &tf) != 0) {
         printf("0 passed, 1 failed, 0 skipped\n");
+        free_all(&hq, &hf, &tq, &tf);
         return 1;
     }
 
@@ -239,5 +259,6 @@ int main(int argc, char **argv)
                label, hf.n, n_identical, worst, bound);
         compare_result(f_ok, label, "float_within_bound");
     }
+    free_all(&hq, &hf, &tq, &tf);
     return compare_finish();
 }

@@ -53,8 +53,11 @@ static int float_line_ok(const char *a, const char *b, long *max_a, long *max_q)
     char ca[MAX_LINE], cb[MAX_LINE];
     char *ta[MAX_TOK], *tb[MAX_TOK];
     int bad = 0;
-    strcpy(ca, a);
-    strcpy(cb, b);
+    const int la = snprintf(ca, sizeof ca, "%s", a);
+    const int lb = snprintf(cb, sizeof cb, "%s", b);
+    if (la < 0 || (size_t)la >= sizeof ca || lb < 0 || (size_t)lb >= sizeof cb) {
+        return 1; /* cannot happen (both come from MAX_LINE buffers): a mismatch, not a pass */
+    }
     const size_t na = split(ca, ta);
     const size_t nb = split(cb, tb);
     if (na != nb) {
