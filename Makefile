@@ -32,7 +32,7 @@ LDFLAGS_SAN := $(SANFLAGS)
 
 RESULTS = $(BUILD)/test-results.txt
 
-.PHONY: all test test-unit test-asan bench install clean format format-check lint run demo deps
+.PHONY: all test test-unit test-asan bench install clean format format-check lint tidy run demo deps
 all:
 
 include cardan/cardan.mk
@@ -94,6 +94,10 @@ lint:
 	  cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
 	    --std=c11 --inline-suppr -D_DEFAULT_SOURCE -DGPIOD_LINE_BULK_MAX_LINES=64 -Icardan -Ihal/include -Ifirmware -Itools $$f || exit 1; \
 	done
+# clang-tidy with .clang-tidy (host_tests/.clang-tidy for the tests), each
+# file with the flags it is built with where they matter (tools/tidy.sh).
+tidy:
+	@tools/tidy.sh $(filter %.c,$(OWN_SRCS))
 
 # make install: library, headers, CLI, the cardan-node daemon and a pkg-config file
 # (PREFIX, DESTDIR).

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The tree is clang-format clean (.clang-format) and cppcheck clean.
+# The tree is clang-format clean (.clang-format), cppcheck clean and clang-tidy clean (.clang-tidy).
 set -u
 pass=0
 fail=0
 skip=0
-for t in format-check lint; do
+for t in format-check lint tidy; do
     tool=clang-format
     [ "$t" = lint ] && tool=cppcheck
+    [ "$t" = tidy ] && tool=clang-tidy
     if ! command -v "$tool" >/dev/null 2>&1; then
         skip=$((skip + 1))
         echo "SKIP $t: $tool not installed"

@@ -26,8 +26,8 @@ TEST_EXTRA += test-clang
 test-clang:
 	@BUILD=$(BUILD) host_tests/run-tests.sh $(RESULTS) clang host_tests/test_clang.sh
 
-# clang-format and cppcheck over the project's own sources.
-TEST_DEPS += clang-format cppcheck
+# clang-format, cppcheck and clang-tidy over the project's own sources.
+TEST_DEPS += clang-format cppcheck clang-tidy
 TEST_EXTRA += test-style
 .PHONY: test-style
 test-style:
