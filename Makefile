@@ -55,16 +55,23 @@ include host_tests/tests.mk
 deps:
 	@tools/ensure-deps.sh $(TEST_DEPS)
 
-# make test: every suite; the closing line sums them all.
+# make test: every suite; the closing line sums them all.  The test programs
+# are built JOBS at a time (default: the CPUs); the suites run one by one.
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
 test: deps
 	@mkdir -p $(BUILD)
 	@rm -f $(RESULTS)
+	@$(MAKE) --no-print-directory -j$(JOBS) test-bins
 	@$(MAKE) --no-print-directory test-unit RESULTS=$(abspath $(RESULTS))
+	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=$(BUILD)/asan SAN=1 test-bins
 	@$(MAKE) --no-print-directory BUILD=$(BUILD)/asan SAN=1 test-unit RESULTS=$(abspath $(RESULTS)) LABEL=asan
 	@$(MAKE) --no-print-directory test-extra RESULTS=$(abspath $(RESULTS))
 	@host_tests/summary.sh $(RESULTS)
 
 LABEL ?= host
+# the test programs alone (built in parallel by make test)
+.PHONY: test-bins
+test-bins: $(TEST_BINS)
 test-unit: $(TEST_BINS)
 	@host_tests/run-tests.sh $(RESULTS) $(LABEL) $(TEST_BINS) $(TEST_SCRIPTS)
 

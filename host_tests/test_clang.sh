@@ -15,9 +15,10 @@ if ! command -v clang >/dev/null 2>&1; then
     exit 0
 fi
 b=${BUILD:-build}/clang
+jobs=${JOBS:-$(nproc 2>/dev/null || echo 1)}
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-if make -s --no-print-directory BUILD="$b" CC=clang all "$b/tests/test_fixed" \
+if make -s --no-print-directory -j"$jobs" BUILD="$b" CC=clang all "$b/tests/test_fixed" \
     "$b/tests/test_cardan" >"$log" 2>&1; then
     pass=$((pass + 1))
     echo "ok   clang builds the library, the tools and the angle tests"
@@ -28,7 +29,7 @@ else
     echo "FAIL clang build"
     head -40 "$log"
 fi
-if make -s --no-print-directory BUILD="$b-san" CC=clang SAN=1 "$b-san/tests/test_fixed" \
+if make -s --no-print-directory -j"$jobs" BUILD="$b-san" CC=clang SAN=1 "$b-san/tests/test_fixed" \
     "$b-san/tests/test_cardan" >"$log" 2>&1; then
     check "clang ASan+UBSan: test_fixed's many-matrix lanes" "'$b-san/tests/test_fixed' matrices_same"
     check "clang ASan+UBSan: test_cardan's many-matrix lanes" "'$b-san/tests/test_cardan' matrices_same"
