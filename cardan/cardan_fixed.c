@@ -474,7 +474,15 @@ static uint32_t len_recip(uint32_t len, unsigned *ls)
 /* |v| of an int32_t as uint32_t (exact for INT32_MIN too). */
 static uint32_t abs32u(int32_t v)
 {
+#if CARDAN_FIXED_BRANCHY
     return v < 0 ? (uint32_t)0 - (uint32_t)v : (uint32_t)v;
+#else
+    /* hosts: without a branch (the signs of deviations and components are coin tosses, and
+     * GCC keeps the select as a branch); m is all ones for negative v */
+    const uint32_t u = (uint32_t)v;
+    const uint32_t m = 0u - (u >> 31);
+    return (u ^ m) - m;
+#endif
 }
 
 /*
@@ -671,6 +679,9 @@ static void extract_q(const cardan_seq_info *si, const int32_t *m, cardan_angles
     uint32_t combo;
     uint32_t psi;
     int sigma;
+#if !CARDAN_FIXED_BRANCHY
+    unsigned neg; /* sigma < 0 */
+#endif
     unsigned sy;
     unsigned sx;
     uint32_t ay;
@@ -681,7 +692,13 @@ static void extract_q(const cardan_seq_info *si, const int32_t *m, cardan_angles
         const int32_t a = CARDAN_M(si, m, 2, 1);
         const int32_t b = CARDAN_M(si, m, 2, 2);
         /* nearest lock; at theta = 0 exactly the lower one (theta = -pi/2) */
+#if CARDAN_FIXED_BRANCHY
         sigma = s > 0 ? 1 : (s < 0 ? -1 : (odd ? 1 : -1));
+#else
+        /* hosts, without branches (the sign of s is a coin toss) */
+        neg = (unsigned)(s < 0) | ((unsigned)(s == 0) & (unsigned)!odd);
+        sigma = 1 - 2 * (int)neg;
+#endif
         /* phi = atan2(odd ? a : -a, b), and its length small = |cos theta| */
         sy = (odd ? a < 0 : a > 0) ? NEG_Y : 0u;
         phi = atan2_abs(abs32u(a), abs32u(b), sy | (b < 0 ? NEG_X : 0u), &small);
@@ -714,7 +731,12 @@ static void extract_q(const cardan_seq_info *si, const int32_t *m, cardan_angles
         const int32_t a = CARDAN_M(si, m, 0, 1);
         const int32_t b = CARDAN_M(si, m, 0, 2);
         /* nearest lock; at theta = pi/2 exactly the lower one (theta = 0) */
+#if CARDAN_FIXED_BRANCHY
         sigma = c >= 0 ? 1 : -1;
+#else
+        neg = (unsigned)(c < 0);
+        sigma = 1 - 2 * (int)neg;
+#endif
         /* phi = atan2(a, odd ? b : -b), and its length small = |sin theta| */
         sx = (odd ? b < 0 : b > 0) ? NEG_X : 0u;
         phi = atan2_abs(abs32u(a), abs32u(b), (a < 0 ? NEG_Y : 0u) | sx, &small);
@@ -742,19 +764,34 @@ static void extract_q(const cardan_seq_info *si, const int32_t *m, cardan_angles
             psi = 0u;
         }
     }
-    const cardan_lock kind = sigma > 0 ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
     cardan_lock lock = CARDAN_LOCK_NONE;
+#if CARDAN_FIXED_BRANCHY
     if (fast) {
         /* far from the lock: psi directly, the combination from phi and psi */
         combo = sigma > 0 ? (uint32_t)(phi + psi) : (uint32_t)(phi - psi);
     } else if (small <= (uint32_t)CARDAN_LOCK_THRESHOLD_Q) {
-        lock = kind;
+        lock = sigma > 0 ? CARDAN_LOCK_SUM : CARDAN_LOCK_DIFF;
         psi = 0u;
         phi = combo;
     } else {
         const uint32_t d = (uint32_t)(combo - phi);
         psi = sigma > 0 ? d : (uint32_t)(0u - d);
     }
+#else
+    /* hosts, without branches on sigma (a coin toss): sigma x = (x ^ nm) - nm modulo 2^32,
+     * nm all ones for sigma < 0 */
+    const uint32_t nm = 0u - (uint32_t)neg;
+    if (fast) {
+        combo = phi + ((psi ^ nm) - nm);
+    } else if (small <= (uint32_t)CARDAN_LOCK_THRESHOLD_Q) {
+        lock = neg ? CARDAN_LOCK_DIFF : CARDAN_LOCK_SUM;
+        psi = 0u;
+        phi = combo;
+    } else {
+        const uint32_t d = (uint32_t)(combo - phi);
+        psi = (d ^ nm) - nm;
+    }
+#endif
     put_angles_q(si->euler, phi, theta, psi, combo, lock, out, alt);
 }
 
@@ -1237,12 +1274,21 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
         const uint32_t m = m0 + (((((m0 >> 16) * (u >> 15)) >> 12) * 5053u) >> 15);
         /* the length is m 2^(xs + down - up) */
         const unsigned ls = xs + down;
+#if CARDAN_FIXED_BRANCHY
         if (ls >= up) {
             *mag = m << (ls - up);
         } else {
             const unsigned sh = up - ls;
             *mag = (m + (1u << (sh - 1u))) >> sh;
         }
+#else
+        /* hosts, without a branch: a rounded right shift by r or a left shift by l (one of
+         * them 0; (1 << 0) >> 1 = 0 adds nothing) */
+        const unsigned gm = 0u - (unsigned)(ls >= up); /* all ones when ls >= up */
+        const unsigned l = (ls - up) & gm;
+        const unsigned r = (up - ls) & ~gm;
+        *mag = ((m + ((1u << r) >> 1)) >> r) << l;
+#endif
     }
     return a;
 }
@@ -1318,11 +1364,17 @@ CARDAN_FIXED_QINLINE static void quat_angles(const cardan_seq_info *si, const in
     const uint32_t half =
         upper ? 0x40000000u - quat_octant(len1, len2, NULL) : quat_octant(len2, len1, NULL);
 #else
-    /* selects (upper is a coin toss) */
+    /* selects (upper is a coin toss): um all ones when upper, (x ^ um) - um = upper ? -x : x */
+    const uint32_t um = 0u - (uint32_t)upper;
     const uint32_t ho = quat_octant(upper ? len1 : len2, upper ? len2 : len1, NULL);
-    const uint32_t half = upper ? 0x40000000u - ho : ho;
+    const uint32_t half = ((ho ^ um) - um) + (um & 0x40000000u);
 #endif
-    if ((upper ? len2 - len1 : len1 - len2) <= QUAT_TIE_BAND) {
+#if CARDAN_FIXED_BRANCHY
+    const uint32_t gap = upper ? len2 - len1 : len1 - len2;
+#else
+    const uint32_t gap = ((len1 - len2) ^ um) - um;
+#endif
+    if (gap <= QUAT_TIE_BAND) {
         /* near theta' = pi/2 the rounded lengths may be in either order: the exact squares
          * decide (each below 2^62), a tie giving the lower lock as in the matrix path */
         const uint64_t s1 =
@@ -1384,6 +1436,13 @@ cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], ca
     const unsigned base = si->euler ? 15u : 14u;
     const uint32_t mx = (abs32u(v[0]) | abs32u(v[1]) | abs32u(v[2]) | abs32u(v[3])) << base;
     unsigned sh = base;
+#if CARDAN_FIXED_CLZ && !CARDAN_FIXED_BRANCHY
+    /* hosts: one CLZ, no branch on the magnitude (mx < 2^31) */
+    if (mx == 0u) {
+        return CARDAN_ERR_DEGENERATE;
+    }
+    sh += norm_shift31(mx);
+#else
     if (mx < 0x40000000u) {
         if (mx >= 0x20000000u) {
             sh += 1u;
@@ -1395,6 +1454,7 @@ cardan_status cardan_angles_from_quat_q14(cardan_seq seq, const int16_t q[4], ca
             sh += norm_shift31(mx);
         }
     }
+#endif
     v[0] = bam_from_u32((uint32_t)v[0] << sh);
     v[1] = bam_from_u32((uint32_t)v[1] << sh);
     v[2] = bam_from_u32((uint32_t)v[2] << sh);
@@ -1461,6 +1521,13 @@ CARDAN_FIXED_NOINLINE static cardan_status quat_q30(const cardan_seq_info *si, c
         }
         const uint32_t mx = abs32u(r[0]) | abs32u(r[1]) | abs32u(r[2]) | abs32u(r[3]);
         unsigned sh = 0u;
+#if CARDAN_FIXED_CLZ && !CARDAN_FIXED_BRANCHY
+        /* hosts: one CLZ, no branch on the magnitude (mx < 2^31) */
+        if (mx == 0u) {
+            return CARDAN_ERR_DEGENERATE;
+        }
+        sh = norm_shift31(mx);
+#else
         if (mx < 0x40000000u) {
             if (mx >= 0x20000000u) {
                 sh = 1u;
@@ -1472,6 +1539,7 @@ CARDAN_FIXED_NOINLINE static cardan_status quat_q30(const cardan_seq_info *si, c
                 sh = norm_shift31(mx);
             }
         }
+#endif
         r[0] = bam_from_u32((uint32_t)r[0] << sh);
         r[1] = bam_from_u32((uint32_t)r[1] << sh);
         r[2] = bam_from_u32((uint32_t)r[2] << sh);
