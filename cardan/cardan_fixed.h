@@ -77,10 +77,10 @@
  * bits (< 1 unit of the scaled components, at most 2.6e-9 rad / c; measured
  * 5.6e-8 at c >= 1e-2, 4.9e-10 rad / c nearer the lock).  Cost (make
  * bench-target, QEMU instruction counts on seeded Q14 quaternions, XYZ / ZYX
- * / ZXZ): Cortex-M0 636 / 628 / 609 (the matrix path: 1,044 / 1,048 /
- * 1,048), Cortex-M4F 438 / 435 / 424 (699 / 696 / 691); on the M0, 410 of
+ * / ZXZ): Cortex-M0 633 / 625 / 606 (the matrix path: 1,046 / 1,049 /
+ * 1,045), Cortex-M4F 433 / 429 / 416 (702 / 699 / 692); on the M0, 407 of
  * them are the three atan2.  The Q30 entry on the same quaternions times
- * 2^16 (the node's call): M0 674 / 663 / 648, M4F 456 / 453 / 442
+ * 2^16 (the node's call): M0 652 / 643 / 630, M4F 438 / 435 / 425
  * (components of +-1.0 or beyond take a 64-bit path).  Results are
  * bit-identical on host and targets (make test-target).
  */
