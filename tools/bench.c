@@ -111,17 +111,12 @@ int main(int argc, char **argv)
     double *qd = malloc(sizeof(double) * 4 * (size_t)n);
     float *qf = malloc(sizeof(float) * 4 * (size_t)n);
     int32_t *qq = malloc(sizeof(int32_t) * 4 * (size_t)n);
+    int rc = 0;
     if (td == NULL || tf == NULL || tq == NULL || out == NULL || qd == NULL || qf == NULL ||
         qq == NULL) {
         fprintf(stderr, "bench: out of memory\n");
-        free(td);
-        free(tf);
-        free(tq);
-        free(out);
-        free(qd);
-        free(qf);
-        free(qq);
-        return 1;
+        rc = 1;
+        goto done;
     }
     for (long k = 0; k < n; k++) {
         /* Haar-uniform rotation from a uniform unit quaternion (Shoemake) */
@@ -239,6 +234,7 @@ int main(int argc, char **argv)
 #undef TIME_EACH
 #undef TIME_BATCH
     printf("# checksum %g\n", sink);
+done:
     free(td);
     free(tf);
     free(tq);
@@ -246,5 +242,5 @@ int main(int argc, char **argv)
     free(qd);
     free(qf);
     free(qq);
-    return 0;
+    return rc;
 }
