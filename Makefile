@@ -102,9 +102,13 @@ lint:
 	    --std=c11 --inline-suppr -D_DEFAULT_SOURCE -DGPIOD_LINE_BULK_MAX_LINES=64 -Icardan -Ihal/include -Ifirmware -Itools $$f || exit 1; \
 	done
 # clang-tidy with .clang-tidy (host_tests/.clang-tidy for the tests), each
-# file with the flags it is built with where they matter (tools/tidy.sh).
+# file with the flags it is built with where they matter (tools/tidy.sh).  The
+# libgpiod v1 backend only where the build uses it (libgpiod 1.x installed);
+# else a SKIP line says so.
+TIDY_GPIO_SKIP := $(if $(filter %gpio_none.c,$(HAL_LINUX_GPIO_SRC)),hal/linux/hal_linux_gpio_v1.c)
 tidy:
-	@tools/tidy.sh $(filter %.c,$(OWN_SRCS))
+	@$(if $(TIDY_GPIO_SKIP),echo "SKIP tidy $(TIDY_GPIO_SKIP): libgpiod 1.x not installed (package libgpiod-dev)";)
+	@tools/tidy.sh $(filter-out $(TIDY_GPIO_SKIP),$(filter %.c,$(OWN_SRCS)))
 
 # make install: library, headers, CLI, the cardan-node daemon and a pkg-config file
 # (PREFIX, DESTDIR).

@@ -16,6 +16,11 @@ for t in format-check lint tidy; do
     if out=$(make -s --no-print-directory "$t" </dev/null 2>&1); then
         pass=$((pass + 1))
         echo "ok   $t"
+        # a part that could not be checked here says SKIP (e.g. a backend whose headers are absent)
+        while IFS= read -r line; do
+            skip=$((skip + 1))
+            echo "$line"
+        done < <(printf '%s\n' "$out" | grep '^SKIP ')
     else
         fail=$((fail + 1))
         echo "FAIL $t"

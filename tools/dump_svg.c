@@ -5,6 +5,7 @@
  */
 #include "dump_svg.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -136,9 +137,14 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
                     SVG_LEFT, y, SVG_LEFT + pw, y, SVG_LEFT - 6, y + 4, fabs(v) < 1e-9 ? 0.0 : v);
         }
         double ts = svg_step(t1 - t0);
-        const double tfirst = ceil(t0 / ts) * ts;
-        for (int i = 0; tfirst + (double)i * ts <= t1 + 1e-9 * ts; i++) {
-            const double t = tfirst + (double)i * ts;
+        /* tick k at k ts, for k from ceil(t0 / ts) to floor(t1 / ts), each end taken with a
+         * slack of a few roundings of those quotients: log timestamps (about 1.7e9 s) leave
+         * t / ts only ~1e-5 ticks of precision, so a fixed slack could not decide the ends */
+        const double tslack = 1e-6 + 8.0 * DBL_EPSILON * fmax(fabs(t0), fabs(t1)) / ts;
+        const long long kfirst = (long long)ceil(t0 / ts - tslack);
+        const long long klast = (long long)floor(t1 / ts + tslack);
+        for (long long k = kfirst; k <= klast; k++) {
+            const double t = (double)k * ts;
             double x = SVG_LEFT + (t - t0) / (t1 - t0) * pw;
             fprintf(fp,
                     "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eeeeee\"/>"

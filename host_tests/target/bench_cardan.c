@@ -23,9 +23,10 @@
  *   atan2f   newlib's atan2f alone
  *   floor_f  bench_floor_zyx (bench_floor.c: the library's quaternion method
  *            stripped to one sequence, ZYX, on a CPU with an FPU only), on the
- *            quat_f inputs; then, outside the windows, its largest difference
- *            from cardan_angles_from_quat_f over FLOOR_CHECK_N random
- *            quaternions, printed as "# floor_f ..." lines
+ *            quat_f inputs; then, outside the windows, its largest errors and
+ *            those of cardan_angles_from_quat_f from a double evaluation of the
+ *            same formulas over FLOOR_CHECK_N random quaternions, printed as
+ *            "# floor_f ..." lines
  * Inputs: BENCH_N rotations from seeded Q14 quaternions (Q30 matrices; the
  * float variants get the same matrices scaled by 2^-30), for three
  * sequences (XYZ, ZYX Cardanian; ZXZ Eulerian).

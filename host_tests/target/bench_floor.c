@@ -11,8 +11,10 @@
  * -ffp-contract=fast).  The atan2 is the library's reduction (octant, then
  * |u| <= tan(pi/8)) with a degree-3 polynomial in u^2 (Chebyshev
  * interpolation, truncation 2.9e-8 rad; one degree less gives 9.0e-7,
- * beyond the budget) and a one-word quadrant head (no head + tail pi).
- * bench_cardan.c prints its largest difference from the library's angles.
+ * beyond the budget) and a one-word quadrant head (no head + tail pi);
+ * sin theta' from one square root of n1 n2 (the library takes two).
+ * bench_cardan.c prints its largest errors, and the library's, from a
+ * double evaluation of the same formulas.
  */
 #include "bench_floor.h"
 
