@@ -1929,6 +1929,37 @@ static void octant_err(uint32_t num, uint32_t den, double *ea, double *el, ld *l
 }
 
 /*
+ * The kernel's length rounding, by scale: den in [2^30, 2^31) is not shifted, so its length
+ * is the kernel's m (times 2 for x >= 2^31); the same vector divided by 2^s (num and den
+ * multiples of 2^s) is shifted back up by s, so it must give the same angle and that length
+ * rounded (half up) to 2^s units.  The host and the Arm targets round with different code
+ * (a branch there, a masked shift pair here): this holds the host's to the documented rule.
+ */
+static void test_quat_kernel_scale(void)
+{
+    int bad = 0;
+    for (long j = 0; j < 2000000L; j++) {
+        const unsigned s = 1u + (unsigned)(j % 30);
+        const uint32_t mask = ~((1u << s) - 1u);
+        const uint32_t den = (0x40000000u | ((uint32_t)(rng_next() >> 32) & 0x3FFFFFFFu)) & mask;
+        const uint32_t num = (uint32_t)(((rng_next() >> 32) * (uint64_t)den) >> 32) & mask;
+        uint32_t mag1 = 0;
+        uint32_t mag2 = 0;
+        const uint32_t a1 = cardan_fixed_test_octant(num, den, &mag1);
+        const uint32_t a2 = cardan_fixed_test_octant(num >> s, den >> s, &mag2);
+        const uint64_t want = ((uint64_t)mag1 + ((uint64_t)1 << (s - 1u))) >> s;
+        if (a1 != a2 || mag2 != want) {
+            if (bad < 5) {
+                CHECK(0, "(%u, %u) / 2^%u: angle %u / %u, length %u, want %llu", num, den, s, a1,
+                      a2, mag2, (unsigned long long)want);
+            }
+            bad++;
+        }
+    }
+    CHECK(bad == 0, "%d of 2,000,000 scaled vectors off", bad);
+}
+
+/*
  * The kernel alone against long double, on its documented bounds (cardan_fixed.c, before
  * quat_octant): the angle within QDOC_K rad; the length, for lengths below 2^32, within
  * QDOC_L relative plus the rounding to whole input units and the low bit that den >= 2^31
@@ -2173,6 +2204,7 @@ static void test_matrices_same_bits(void)
 static const test_case cases[] = {
     TEST(test_quat_tables),
     TEST(test_quat_kernel),
+    TEST(test_quat_kernel_scale),
     TEST(test_random_million),
     TEST(test_grid),
     TEST(test_near_lock),
