@@ -295,6 +295,21 @@ else
 fi
 "$dump" --plot "$tmp/q.svg" "$tmp/e.want" >/dev/null 2>&1
 if grep -q 'no data' "$tmp/q.svg"; then t_ok plot_no_data; else t_fail plot_no_data "no note"; fi
+# log timestamps (candump -l: seconds since 1970): the time labels count from a whole-second
+# origin named in the axis title, one label per tick (at %g they would all be 1.7e+09)
+awk '{ $1 = $1 + 1700000000000000; print }' OFMT='%.0f' CONVFMT='%.0f' "$tmp/a.txt" >"$tmp/abs.txt"
+"$enc" <"$tmp/abs.txt" >"$tmp/abs.log" || t_fail encode_abs "dump-encode failed"
+"$dump" --joint 1,2 --plot "$tmp/abs.svg" "$tmp/abs.log" >/dev/null 2>&1
+ticks=$(grep -o 'stroke="#eeeeee"/><text[^>]*>[^<]*' "$tmp/abs.svg" | sed 's/.*>//')
+nticks=$(printf '%s\n' "$ticks" | grep -c .)
+ndistinct=$(printf '%s\n' "$ticks" | sort -u | grep -c .)
+first=$(printf '%s\n' "$ticks" | head -n 5 | tr '\n' ' ')
+if grep -q 'time (s) since 1700000001<' "$tmp/abs.svg" && [ "$nticks" -eq 15 ] &&
+    [ "$ndistinct" -eq 5 ] && [ "$first" = "0 0.005 0.01 0.015 0.02 " ]; then
+    t_ok plot_log_time_labels
+else
+    t_fail plot_log_time_labels "$nticks ticks, $ndistinct distinct labels, first panel: $first"
+fi
 "$dump" --plot /nonexistent/dir/p.svg "$tmp/a.log" >/dev/null 2>&1
 rc=$?
 [ $rc -eq 1 ] && t_ok plot_unwritable_exit_1 || t_fail plot_unwritable_exit_1 "exit $rc"

@@ -89,6 +89,10 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
     if (!(t1 > t0)) {
         t1 = t0 + 1.0;
     }
+    /* time labels: log timestamps (candump -l: seconds since 1970, about 1.7e9) would all
+     * print alike at %g's six digits, so from 1e5 s on they count from a whole-second
+     * origin, which the axis title names */
+    const double origin = fabs(t0) >= 1e5 ? floor(t0) : 0.0;
     const double pw = SVG_W - SVG_LEFT - SVG_RIGHT;
     const double ph = SVG_PANEL - SVG_GAP;
     const double height = SVG_TOP + 3.0 * SVG_PANEL + SVG_BOTTOM;
@@ -145,11 +149,14 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
         const long long klast = (long long)floor(t1 / ts + tslack);
         for (long long k = kfirst; k <= klast; k++) {
             const double t = (double)k * ts;
+            /* t - origin carries the rounding of t (2.4e-7 s near 1.7e9): below a step of 1 s,
+             * whose multiples the labels are (origin is whole), rounded to that step */
+            const double label = ts < 1.0 ? nearbyint((t - origin) / ts) * ts : t - origin;
             double x = SVG_LEFT + (t - t0) / (t1 - t0) * pw;
             fprintf(fp,
                     "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#eeeeee\"/>"
                     "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
-                    x, y0, x, y0 + ph, x, y0 + ph + 14, fabs(t) < 1e-12 ? 0.0 : t);
+                    x, y0, x, y0 + ph, x, y0 + ph + 14, fabs(label) < 1e-6 * ts ? 0.0 : label);
         }
         if (nvalid == 0) {
             fprintf(fp, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">no data</text>\n",
@@ -195,8 +202,14 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
         }
         fputs("</g>\n", fp);
     }
-    fprintf(fp, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)</text>\n",
-            SVG_LEFT + pw / 2, height - 8);
+    if (origin != 0.0) {
+        fprintf(fp,
+                "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s) since %.0f</text>\n",
+                SVG_LEFT + pw / 2, height - 8, origin);
+    } else {
+        fprintf(fp, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)</text>\n",
+                SVG_LEFT + pw / 2, height - 8);
+    }
     double ly = SVG_TOP + 10;
     for (size_t s = 0; s < nseries; s++) {
         const char *col = svg_colors[s % (sizeof svg_colors / sizeof svg_colors[0])];
