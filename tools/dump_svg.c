@@ -93,6 +93,13 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
      * print alike at %g's six digits, so from 1e5 s on they count from a whole-second
      * origin, which the axis title names */
     const double origin = fabs(t0) >= 1e5 ? floor(t0) : 0.0;
+    /* time tick k at k ts, for k from ceil(t0 / ts) to floor(t1 / ts), each end taken with a
+     * slack of a few roundings of those quotients: log timestamps (about 1.7e9 s) leave
+     * t / ts only ~1e-5 ticks of precision, so a fixed slack could not decide the ends */
+    const double ts = svg_step(t1 - t0);
+    const double tslack = 1e-6 + 8.0 * DBL_EPSILON * fmax(fabs(t0), fabs(t1)) / ts;
+    const long long kfirst = (long long)ceil(t0 / ts - tslack);
+    const long long klast = (long long)floor(t1 / ts + tslack);
     const double pw = SVG_W - SVG_LEFT - SVG_RIGHT;
     const double ph = SVG_PANEL - SVG_GAP;
     const double height = SVG_TOP + 3.0 * SVG_PANEL + SVG_BOTTOM;
@@ -140,13 +147,6 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
                     "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n",
                     SVG_LEFT, y, SVG_LEFT + pw, y, SVG_LEFT - 6, y + 4, fabs(v) < 1e-9 ? 0.0 : v);
         }
-        double ts = svg_step(t1 - t0);
-        /* tick k at k ts, for k from ceil(t0 / ts) to floor(t1 / ts), each end taken with a
-         * slack of a few roundings of those quotients: log timestamps (about 1.7e9 s) leave
-         * t / ts only ~1e-5 ticks of precision, so a fixed slack could not decide the ends */
-        const double tslack = 1e-6 + 8.0 * DBL_EPSILON * fmax(fabs(t0), fabs(t1)) / ts;
-        const long long kfirst = (long long)ceil(t0 / ts - tslack);
-        const long long klast = (long long)floor(t1 / ts + tslack);
         for (long long k = kfirst; k <= klast; k++) {
             const double t = (double)k * ts;
             /* t - origin carries the rounding of t (2.4e-7 s near 1.7e9): below a step of 1 s,
@@ -202,14 +202,12 @@ int svg_plot_write(FILE *fp, const char *title, const char *const names[3],
         }
         fputs("</g>\n", fp);
     }
+    fprintf(fp, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)", SVG_LEFT + pw / 2,
+            height - 8);
     if (origin != 0.0) {
-        fprintf(fp,
-                "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s) since %.0f</text>\n",
-                SVG_LEFT + pw / 2, height - 8, origin);
-    } else {
-        fprintf(fp, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">time (s)</text>\n",
-                SVG_LEFT + pw / 2, height - 8);
+        fprintf(fp, " since %.0f", origin);
     }
+    fputs("</text>\n", fp);
     double ly = SVG_TOP + 10;
     for (size_t s = 0; s < nseries; s++) {
         const char *col = svg_colors[s % (sizeof svg_colors / sizeof svg_colors[0])];
