@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /**
  * @file cardan_fixed_avx2.c
- * @brief cardan_angles_from_matrices_q30 for x86-64 CPUs with AVX2: eight matrices per block.
+ * @brief cardan_angles_from_matrices_q30 for x86-64 CPUs with AVX2: sixteen matrices per block.
  *
  * Compiled with -mavx2 and reached through cardan_angles_from_matrices_q30's
  * run-time dispatch.  Each lane computes what cardan_fixed.c computes for one
@@ -21,6 +21,10 @@
  * Newton-Schulz step, an octant edge) goes to cardan_angles_from_matrix_q30.
  * The octant edges are those of phi's vector and, near the lock, of the
  * combination's pair (theta's and psi's atan2 have none).
+ *
+ * A block is two groups of eight lanes worked side by side (see v8u).  The
+ * last 1..15 matrices of a call are padded to a block with identity
+ * matrices, whose lanes are computed and dropped.
  */
 #include <immintrin.h>
 #include <stddef.h>
@@ -30,9 +34,40 @@
 #include "cardan_fixed_internal.h"
 #include "cardan_internal.h"
 
-typedef __m256i v8u; /* eight uint32_t (or int32_t) lanes; masks all ones or all zeros */
+/*
+ * The lanes: two groups of eight uint32_t (or int32_t) lanes, one matrix per
+ * lane; masks are all ones or all zeros.  Every operation below is applied
+ * to both groups, one after the other: two independent dependency chains,
+ * which the core overlaps (one group alone waits on the latency of its
+ * chain: phi's atan2, then its length, then psi's reciprocal and atan2).
+ */
+typedef struct {
+    __m256i g[2];
+} v8u;
 
-#define LANES 8
+#define GROUP 8           /* lanes per AVX2 register */
+#define LANES (2 * GROUP) /* matrices per block */
+
+#define AI static inline __attribute__((always_inline))
+/* op(a), op(a, b), op(a, b, c) for both groups */
+#define VX1(op, a)                                                                                 \
+    {                                                                                              \
+        {                                                                                          \
+            op((a).g[0]), op((a).g[1])                                                             \
+        }                                                                                          \
+    }
+#define VX2(op, a, b)                                                                              \
+    {                                                                                              \
+        {                                                                                          \
+            op((a).g[0], (b).g[0]), op((a).g[1], (b).g[1])                                         \
+        }                                                                                          \
+    }
+#define VX3(op, a, b, c)                                                                           \
+    {                                                                                              \
+        {                                                                                          \
+            op((a).g[0], (b).g[0], (c).g[0]), op((a).g[1], (b).g[1], (c).g[1])                     \
+        }                                                                                          \
+    }
 
 /* The results are stored as one 16-byte record per matrix: phi, theta, psi and combo must be
  * the first four members of cardan_angles_q, contiguous (an array of -1 entries otherwise). */
@@ -44,123 +79,218 @@ typedef char cardan_angles_q_record_layout[(offsetof(cardan_angles_q, phi) == 0 
                                                : -1];
 
 /* c in every lane (a vector literal: no conversion of c to int) */
-static inline __attribute__((always_inline)) v8u k32(uint32_t c)
+AI v8u k32(uint32_t c)
 {
-    return (v8u)(__v8su){c, c, c, c, c, c, c, c};
+    const __m256i v = (__m256i)(__v8su){c, c, c, c, c, c, c, c};
+    const v8u r = {{v, v}};
+    return r;
 }
-static inline __attribute__((always_inline)) v8u add(v8u a, v8u b)
+AI v8u zero_(void)
 {
-    return _mm256_add_epi32(a, b);
+    const v8u r = {{_mm256_setzero_si256(), _mm256_setzero_si256()}};
+    return r;
 }
-static inline __attribute__((always_inline)) v8u sub(v8u a, v8u b)
+AI v8u add(v8u a, v8u b)
 {
-    return _mm256_sub_epi32(a, b);
+    const v8u r = VX2(_mm256_add_epi32, a, b);
+    return r;
+}
+AI v8u sub(v8u a, v8u b)
+{
+    const v8u r = VX2(_mm256_sub_epi32, a, b);
+    return r;
 }
 /* a b modulo 2^32 (the low half of the product, of signed or unsigned lanes alike) */
-static inline __attribute__((always_inline)) v8u mul(v8u a, v8u b)
+AI v8u mul(v8u a, v8u b)
 {
-    return _mm256_mullo_epi32(a, b);
+    const v8u r = VX2(_mm256_mullo_epi32, a, b);
+    return r;
 }
-static inline __attribute__((always_inline)) v8u and_(v8u a, v8u b)
+AI v8u and_(v8u a, v8u b)
 {
-    return _mm256_and_si256(a, b);
+    const v8u r = VX2(_mm256_and_si256, a, b);
+    return r;
 }
-static inline __attribute__((always_inline)) v8u or_(v8u a, v8u b)
+AI v8u or_(v8u a, v8u b)
 {
-    return _mm256_or_si256(a, b);
+    const v8u r = VX2(_mm256_or_si256, a, b);
+    return r;
 }
 /* ~a & b */
-static inline __attribute__((always_inline)) v8u andnot_(v8u a, v8u b)
+AI v8u andnot_(v8u a, v8u b)
 {
-    return _mm256_andnot_si256(a, b);
+    const v8u r = VX2(_mm256_andnot_si256, a, b);
+    return r;
 }
-static inline __attribute__((always_inline)) v8u xor_(v8u a, v8u b)
+AI v8u xor_(v8u a, v8u b)
 {
-    return _mm256_xor_si256(a, b);
+    const v8u r = VX2(_mm256_xor_si256, a, b);
+    return r;
+}
+/* ~a */
+AI v8u not_(v8u a)
+{
+    return xor_(a, k32(0xFFFFFFFFu));
 }
 /* m ? a : b, lane by lane (m all ones or all zeros) */
-static inline __attribute__((always_inline)) v8u sel(v8u m, v8u a, v8u b)
+AI v8u sel(v8u m, v8u a, v8u b)
 {
-    return _mm256_blendv_epi8(b, a, m);
+    const v8u r = VX3(_mm256_blendv_epi8, b, a, m);
+    return r;
 }
 /* signed a > b, a < b, a == b */
-static inline __attribute__((always_inline)) v8u gt(v8u a, v8u b)
+AI v8u gt(v8u a, v8u b)
 {
-    return _mm256_cmpgt_epi32(a, b);
+    const v8u r = VX2(_mm256_cmpgt_epi32, a, b);
+    return r;
 }
-static inline __attribute__((always_inline)) v8u lt(v8u a, v8u b)
+AI v8u lt(v8u a, v8u b)
 {
-    return _mm256_cmpgt_epi32(b, a);
+    return gt(b, a);
 }
-static inline __attribute__((always_inline)) v8u eq(v8u a, v8u b)
+AI v8u eq(v8u a, v8u b)
 {
-    return _mm256_cmpeq_epi32(a, b);
+    const v8u r = VX2(_mm256_cmpeq_epi32, a, b);
+    return r;
+}
+/* unsigned and signed minimum and maximum */
+AI v8u min_u(v8u a, v8u b)
+{
+    const v8u r = VX2(_mm256_min_epu32, a, b);
+    return r;
+}
+AI v8u max_u(v8u a, v8u b)
+{
+    const v8u r = VX2(_mm256_max_epu32, a, b);
+    return r;
+}
+AI v8u min_s(v8u a, v8u b)
+{
+    const v8u r = VX2(_mm256_min_epi32, a, b);
+    return r;
+}
+AI v8u max_s(v8u a, v8u b)
+{
+    const v8u r = VX2(_mm256_max_epi32, a, b);
+    return r;
 }
 /* unsigned a > b */
-static inline __attribute__((always_inline)) v8u gt_u(v8u a, v8u b)
+AI v8u gt_u(v8u a, v8u b)
 {
     const v8u s = k32(0x80000000u);
-    return _mm256_cmpgt_epi32(xor_(a, s), xor_(b, s));
+    return gt(xor_(a, s), xor_(b, s));
 }
 /* unsigned a <= c (c a constant) */
-static inline __attribute__((always_inline)) v8u le_uc(v8u a, uint32_t c)
+AI v8u le_uc(v8u a, uint32_t c)
 {
-    return eq(_mm256_min_epu32(a, k32(c)), a);
+    return eq(min_u(a, k32(c)), a);
+}
+/* shifts: by a constant n (logical, left, floor) and by lanes n (logical, left) */
+AI v8u SRL(v8u a, int n)
+{
+    const v8u r = {{_mm256_srli_epi32(a.g[0], n), _mm256_srli_epi32(a.g[1], n)}};
+    return r;
+}
+AI v8u SLL(v8u a, int n)
+{
+    const v8u r = {{_mm256_slli_epi32(a.g[0], n), _mm256_slli_epi32(a.g[1], n)}};
+    return r;
+}
+AI v8u SRA(v8u a, int n)
+{
+    const v8u r = {{_mm256_srai_epi32(a.g[0], n), _mm256_srai_epi32(a.g[1], n)}};
+    return r;
+}
+AI v8u SRLV(v8u a, v8u n)
+{
+    const v8u r = VX2(_mm256_srlv_epi32, a, n);
+    return r;
+}
+AI v8u SLLV(v8u a, v8u n)
+{
+    const v8u r = VX2(_mm256_sllv_epi32, a, n);
+    return r;
 }
 /* min(a >> n, c) for the shift counts of the normalisations (0..c) */
-#define SHR_MIN(a, n, c) _mm256_min_epu32(_mm256_srli_epi32((a), (n)), k32(c))
-/* 1 in the lanes of mask m, else 0 */
-static inline __attribute__((always_inline)) v8u one_if(v8u m)
+AI v8u shr_min(v8u a, int n, uint32_t c)
 {
-    return _mm256_srli_epi32(m, 31);
+    return min_u(SRL(a, n), k32(c));
+}
+/* 1 in the lanes of mask m, else 0 */
+AI v8u one_if(v8u m)
+{
+    return SRL(m, 31);
 }
 /* |v| as uint32_t (abs32u: 2^31 for INT32_MIN) */
-static inline __attribute__((always_inline)) v8u abs_u(v8u v)
+AI v8u abs_u(v8u v)
 {
-    return _mm256_abs_epi32(v);
+    const v8u r = VX1(_mm256_abs_epi32, v);
+    return r;
 }
 /* -v (modulo 2^32) in the lanes of m (neg_if) */
-static inline __attribute__((always_inline)) v8u neg_if(v8u v, v8u m)
+AI v8u neg_if(v8u v, v8u m)
 {
     return sub(xor_(v, m), m);
 }
-static inline __attribute__((always_inline)) v8u tab16(const uint16_t *tab, v8u idx)
+/* the lanes of mask m as bits (lane l: bit l) */
+AI unsigned lanes_of(v8u m)
+{
+    return (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[0])) |
+           (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[1])) << GROUP;
+}
+/* floor(log2(v)) + 127 as the exponent field of (float)v (v as int32_t, rounded to nearest) */
+AI v8u float_exp(v8u v)
+{
+    const v8u r = {{_mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[0])), 23),
+                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23)}};
+    return r;
+}
+AI __m256i tab16_g(const uint16_t *tab, __m256i idx)
 {
     /* 32-bit reads, the low half kept (the table has a pad entry after its last) */
-    return and_(_mm256_i32gather_epi32((const int *)(const void *)tab, idx, 2), k32(0xFFFFu));
+    return _mm256_and_si256(_mm256_i32gather_epi32((const int *)(const void *)tab, idx, 2),
+                            _mm256_set1_epi32(0xFFFF));
 }
-/* tab[k] of a 33-entry table for k in 0..32, by permutes within registers (no gather) */
-static inline __attribute__((always_inline)) v8u tab33(const uint32_t *tab, v8u k)
+AI v8u tab16(const uint16_t *tab, v8u idx)
 {
-#define PART(i) _mm256_loadu_si256((const __m256i *)(const void *)(tab + 8 * (i)))
+    const v8u r = {{tab16_g(tab, idx.g[0]), tab16_g(tab, idx.g[1])}};
+    return r;
+}
+/* tab[k] of a 33-entry table for k in 0..31 (32 is the caller's), by permutes within
+ * registers (no gather): part i holds tab[8 i .. 8 i + 7] */
+AI __m256i tab33_g(const __m256i part[4], __m256i k)
+{
     const __m256 b3 = _mm256_castsi256_ps(_mm256_slli_epi32(k, 28)); /* bit 3 of k as the sign */
     const __m256 b4 = _mm256_castsi256_ps(_mm256_slli_epi32(k, 27)); /* bit 4 */
     const __m256 lo =
-        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(0), k)),
-                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(1), k)), b3);
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(part[0], k)),
+                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(part[1], k)), b3);
     const __m256 hi =
-        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(2), k)),
-                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(PART(3), k)), b3);
-#undef PART
-    const v8u v = _mm256_castps_si256(_mm256_blendv_ps(lo, hi, b4));
+        _mm256_blendv_ps(_mm256_castsi256_ps(_mm256_permutevar8x32_epi32(part[2], k)),
+                         _mm256_castsi256_ps(_mm256_permutevar8x32_epi32(part[3], k)), b3);
+    return _mm256_castps_si256(_mm256_blendv_ps(lo, hi, b4));
+}
+/* tab[k] of a 33-entry table for k in 0..32 */
+AI v8u tab33(const uint32_t *tab, v8u k)
+{
+    __m256i part[4];
+    for (int i = 0; i < 4; i++) {
+        part[i] = _mm256_loadu_si256((const __m256i *)(const void *)(tab + 8 * i));
+    }
+    const v8u v = {{tab33_g(part, k.g[0]), tab33_g(part, k.g[1])}};
     return sel(eq(k, k32(32u)), k32(tab[32]), v);
 }
-#define SRL(a, n)  _mm256_srli_epi32((a), (n))
-#define SLL(a, n)  _mm256_slli_epi32((a), (n))
-#define SRA(a, n)  _mm256_srai_epi32((a), (n))
-#define SRLV(a, n) _mm256_srlv_epi32((a), (n))
-#define SLLV(a, n) _mm256_sllv_epi32((a), (n))
 
 /* table_k: k = round(32 num / den) from the reciprocal table, at most 32 */
-static inline __attribute__((always_inline)) v8u table_k(v8u num, v8u den)
+AI v8u table_k(v8u num, v8u den)
 {
     const v8u r = tab16(recip_tab, and_(SRL(den, 21), k32(0xFFu)));
     const v8u k = SRL(add(SRL(mul(SRL(num, 14), r), 25), k32(1u)), 1);
-    return _mm256_min_epu32(k, k32(32u));
+    return min_u(k, k32(32u));
 }
 
 /* recip_turn: 1/X in turn units for X in [2^30, 2^31) */
-static inline __attribute__((always_inline)) v8u recip_turn(v8u xn)
+AI v8u recip_turn(v8u xn)
 {
     const v8u r16 = tab16(recip_tab, and_(SRL(xn, 22), k32(0xFFu)));
     const v8u e1 = sub(k32(0x40000000u), mul(SRL(xn, 16), r16));
@@ -173,7 +303,7 @@ static inline __attribute__((always_inline)) v8u recip_turn(v8u xn)
 }
 
 /* cube_term: q^3 c / 2^62 in 2^-34 turn */
-static inline __attribute__((always_inline)) v8u cube_term(v8u q, uint32_t c)
+AI v8u cube_term(v8u q, uint32_t c)
 {
     const v8u qs = SRL(q, 10);
     const v8u u = SRL(mul(qs, qs), 16);
@@ -181,14 +311,14 @@ static inline __attribute__((always_inline)) v8u cube_term(v8u q, uint32_t c)
 }
 
 /* octant_bam: atan(k / 32) + -res rounded to BAM32, at most 2^29 (yneg: y < 0) */
-static inline __attribute__((always_inline)) v8u octant_bam(v8u k, v8u res, v8u yneg)
+AI v8u octant_bam(v8u k, v8u res, v8u yneg)
 {
     const v8u z = add(tab33(atan_tab, k), neg_if(res, yneg));
-    return _mm256_min_epu32(SRL(add(z, k32(2u)), 2), k32(0x20000000u));
+    return min_u(SRL(add(z, k32(2u)), 2), k32(0x20000000u));
 }
 
 /* octant_out: pi/2 - a if swapped, then pi - a if x < 0, then -a if y < 0 */
-static inline __attribute__((always_inline)) v8u octant_out(v8u a, v8u sw, v8u xneg, v8u yneg)
+AI v8u octant_out(v8u a, v8u sw, v8u xneg, v8u yneg)
 {
     a = add(sub(xor_(a, sw), sw), and_(k32(0x40000000u), sw));
     a = add(sub(xor_(a, xneg), xneg), and_(k32(0x80000000u), xneg));
@@ -196,7 +326,7 @@ static inline __attribute__((always_inline)) v8u octant_out(v8u a, v8u sw, v8u x
 }
 
 /* y = 32 num - k den (exact modulo 2^32) */
-static inline __attribute__((always_inline)) v8u pseudo_y(v8u num, v8u den, v8u k)
+AI v8u pseudo_y(v8u num, v8u den, v8u k)
 {
     return sub(SLL(num, 5), mul(k, den));
 }
@@ -209,24 +339,23 @@ static inline __attribute__((always_inline)) v8u pseudo_y(v8u num, v8u den, v8u 
  * vector, or num = den) and, with mag, those whose length would not fit 32
  * bits before its final shift (never for the rows of a rotation).
  */
-static inline __attribute__((always_inline)) v8u atan2_oct(v8u ay, v8u ax, v8u yneg, v8u xneg,
-                                                           v8u *mag, v8u *bad)
+AI v8u atan2_oct(v8u ay, v8u ax, v8u yneg, v8u xneg, v8u *mag, v8u *bad)
 {
-    v8u num = _mm256_min_epu32(ay, ax);
-    v8u den = _mm256_max_epu32(ay, ax);
-    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
-    const v8u zero = _mm256_setzero_si256();
+    v8u num = min_u(ay, ax);
+    v8u den = max_u(ay, ax);
+    const v8u sw = not_(eq(den, ax)); /* ay > ax */
+    const v8u zero = zero_();
     *bad = or_(*bad, or_(eq(num, zero), eq(num, den)));
     /* e = floor(log2(den)): the exponent of (float)den (den < 2^31), at most 30, less one
      * where the conversion rounded up to the next power of two; 31 for den >= 2^31 */
     const v8u big = lt(den, zero);
-    v8u e = sub(SRL(_mm256_castps_si256(_mm256_cvtepi32_ps(den)), 23), k32(127u));
-    e = _mm256_min_epi32(e, k32(30u));     /* den below 2^31 rounded up to 2^31 */
+    v8u e = sub(float_exp(den), k32(127u));
+    e = min_s(e, k32(30u));                /* den below 2^31 rounded up to 2^31 */
     e = add(e, gt(SLLV(k32(1u), e), den)); /* mask -1 where 2^e > den (both below 2^31) */
     e = sel(big, k32(31u), e);
     /* lz = 31 - e: up = lz - 2 if positive, down = 2 - lz if positive */
-    const v8u up = _mm256_max_epi32(sub(k32(29u), e), zero);
-    const v8u down = _mm256_max_epi32(sub(e, k32(29u)), zero);
+    const v8u up = max_s(sub(k32(29u), e), zero);
+    const v8u down = max_s(sub(e, k32(29u)), zero);
     den = SRLV(SLLV(den, up), down);
     num = SRLV(SLLV(num, up), down);
     const v8u k = table_k(num, den);
@@ -272,12 +401,12 @@ static inline __attribute__((always_inline)) v8u atan2_oct(v8u ay, v8u ax, v8u y
 }
 
 /* atan2_unit: a vector of length 2^30 (a row of the prepared matrix) */
-static inline __attribute__((always_inline)) v8u atan2_unit(v8u ay, v8u ax, v8u yneg, v8u xneg)
+AI v8u atan2_unit(v8u ay, v8u ax, v8u yneg, v8u xneg)
 {
-    v8u num = _mm256_min_epu32(ay, ax);
-    v8u den = _mm256_max_epu32(ay, ax);
-    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
-    const v8u d = SHR_MIN(den, 30, 1u);                 /* den >= 2^30 */
+    v8u num = min_u(ay, ax);
+    v8u den = max_u(ay, ax);
+    const v8u sw = not_(eq(den, ax));   /* ay > ax */
+    const v8u d = shr_min(den, 30, 1u); /* den >= 2^30 */
     den = SRLV(den, d);
     num = SRLV(num, d);
     const v8u k = table_k(num, den);
@@ -290,29 +419,28 @@ static inline __attribute__((always_inline)) v8u atan2_unit(v8u ay, v8u ax, v8u 
     const v8u yl = and_(ya, k32(0xFFFFu));
     const v8u t2 = add(mul(yh, gl), mul(yl, gh));
     const v8u sa = SLLV(add(SRL(mul(yh, gh), 3), SRL(add(t2, k32(1u << 18)), 19)), d);
-    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, _mm256_setzero_si256()));
+    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
     return octant_out(a, sw, xneg, yneg);
 }
 
 /* len_recip: recip_turn of L in [2^28, 2^31) and its shift ls */
-static inline __attribute__((always_inline)) v8u len_recip(v8u len, v8u *ls)
+AI v8u len_recip(v8u len, v8u *ls)
 {
     /* 2 below 2^29, 1 below 2^30, else 0 */
-    const v8u sh = sub(k32(2u), SHR_MIN(len, 29, 2u));
+    const v8u sh = sub(k32(2u), shr_min(len, 29, 2u));
     *ls = sh;
     return recip_turn(SLLV(len, sh));
 }
 
 /* atan2_len: a vector of known length (rc, ls from len_recip) */
-static inline __attribute__((always_inline)) v8u atan2_len(v8u ay, v8u ax, v8u yneg, v8u xneg,
-                                                           v8u ls, v8u rc)
+AI v8u atan2_len(v8u ay, v8u ax, v8u yneg, v8u xneg, v8u ls, v8u rc)
 {
-    v8u num = _mm256_min_epu32(ay, ax);
-    v8u den = _mm256_max_epu32(ay, ax);
-    const v8u sw = xor_(eq(den, ax), k32(0xFFFFFFFFu)); /* ay > ax */
+    v8u num = min_u(ay, ax);
+    v8u den = max_u(ay, ax);
+    const v8u sw = not_(eq(den, ax)); /* ay > ax */
     /* den >= 2^30: halved (f + 1); below 2^28: times 4 (f - 2); below 2^29: doubled (f - 1) */
-    const v8u right = SHR_MIN(den, 30, 1u);
-    const v8u left = sub(k32(2u), SHR_MIN(den, 28, 2u));
+    const v8u right = shr_min(den, 30, 1u);
+    const v8u left = sub(k32(2u), shr_min(den, 28, 2u));
     den = SLLV(SRLV(den, right), left);
     num = SLLV(SRLV(num, right), left);
     const v8u f = sub(add(add(ls, k32(2u)), right), left);
@@ -332,31 +460,30 @@ static inline __attribute__((always_inline)) v8u atan2_len(v8u ay, v8u ax, v8u y
     const v8u msh = sub(k32(16u), f);
     const v8u mid = add(add(SLL(mul(ph, rl), 4), mul(pl, rh)), SLLV(k32(1u), sub(msh, k32(1u))));
     const v8u sa = add(SLLV(mul(ph, rh), f), SRLV(mid, msh));
-    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, _mm256_setzero_si256()));
+    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
     return octant_out(a, sw, xneg, yneg);
 }
 
 /* |hq + floor(mid / 2^14)| (dev_abs) */
-static inline __attribute__((always_inline)) v8u dev_abs(v8u hq, v8u mid)
+AI v8u dev_abs(v8u hq, v8u mid)
 {
     return abs_u(add(hq, SRA(mid, 14)));
 }
 
 /*
- * rotation_deviation of the eight matrices (e[i]: element i of each); *bad
+ * rotation_deviation of the sixteen matrices (e[i]: element i of each); *bad
  * gets the lanes with an element beyond ELEM_MAX.
  */
-static inline __attribute__((always_inline)) v8u rotation_deviation(const v8u e[9], v8u *bad)
+AI v8u rotation_deviation(const v8u e[9], v8u *bad)
 {
     v8u a[9];
     v8u h[9];
     /* |t| <= ELEM_MAX for all nine (|INT32_MIN| = 2^31 as unsigned) */
-#define UMAX(i, j) _mm256_max_epu32(abs_u(e[i]), abs_u(e[j]))
-    const v8u mx = _mm256_max_epu32(_mm256_max_epu32(_mm256_max_epu32(UMAX(0, 1), UMAX(2, 3)),
-                                                     _mm256_max_epu32(UMAX(4, 5), UMAX(6, 7))),
-                                    abs_u(e[8]));
+#define UMAX(i, j) max_u(abs_u(e[i]), abs_u(e[j]))
+    const v8u mx =
+        max_u(max_u(max_u(UMAX(0, 1), UMAX(2, 3)), max_u(UMAX(4, 5), UMAX(6, 7))), abs_u(e[8]));
 #undef UMAX
-    *bad = or_(*bad, xor_(le_uc(mx, (uint32_t)ELEM_MAX), k32(0xFFFFFFFFu)));
+    *bad = or_(*bad, not_(le_uc(mx, (uint32_t)ELEM_MAX)));
     /* the split t = a 2^15 + 2 h (as rotation_deviation) */
 #define SPLIT(i)                                                                                   \
     do {                                                                                           \
@@ -379,14 +506,13 @@ static inline __attribute__((always_inline)) v8u rotation_deviation(const v8u e[
     v8u m;
     m = dev_abs(sub(add(add(PR(0, 0), PR(1, 1)), PR(2, 2)), one),
                 SLL(add(add(mul(a[0], h[0]), mul(a[1], h[1])), mul(a[2], h[2])), 1));
-    m = _mm256_max_epu32(
-        m, dev_abs(sub(add(add(PR(3, 3), PR(4, 4)), PR(5, 5)), one),
-                   SLL(add(add(mul(a[3], h[3]), mul(a[4], h[4])), mul(a[5], h[5])), 1)));
-    m = _mm256_max_epu32(m, dev_abs(add(add(PR(0, 3), PR(1, 4)), PR(2, 5)),
-                                    add(add(MID(0, 3), MID(1, 4)), MID(2, 5))));
-    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(1, 5), PR(2, 4)), e[6]), sub(MID(1, 5), MID(2, 4))));
-    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(2, 3), PR(0, 5)), e[7]), sub(MID(2, 3), MID(0, 5))));
-    m = _mm256_max_epu32(m, dev_abs(sub(sub(PR(0, 4), PR(1, 3)), e[8]), sub(MID(0, 4), MID(1, 3))));
+    m = max_u(m, dev_abs(sub(add(add(PR(3, 3), PR(4, 4)), PR(5, 5)), one),
+                         SLL(add(add(mul(a[3], h[3]), mul(a[4], h[4])), mul(a[5], h[5])), 1)));
+    m = max_u(m, dev_abs(add(add(PR(0, 3), PR(1, 4)), PR(2, 5)),
+                         add(add(MID(0, 3), MID(1, 4)), MID(2, 5))));
+    m = max_u(m, dev_abs(sub(sub(PR(1, 5), PR(2, 4)), e[6]), sub(MID(1, 5), MID(2, 4))));
+    m = max_u(m, dev_abs(sub(sub(PR(2, 3), PR(0, 5)), e[7]), sub(MID(2, 3), MID(0, 5))));
+    m = max_u(m, dev_abs(sub(sub(PR(0, 4), PR(1, 3)), e[8]), sub(MID(0, 4), MID(1, 3))));
 #undef PR
 #undef MID
     return m;
@@ -396,37 +522,37 @@ static inline __attribute__((always_inline)) v8u rotation_deviation(const v8u e[
  * e[i] = entry i of the eight matrices at t (9 entries each): entries 0..7 by
  * an 8 x 8 transpose of eight unaligned rows, entry 8 by a gather.
  */
-static inline __attribute__((always_inline)) void load_block(const int32_t *t, v8u e[9])
+static inline __attribute__((always_inline)) void load8(const int32_t *t, __m256i e[9])
 {
 #define ROW(l) _mm256_loadu_si256((const __m256i *)(const void *)(t + 9 * (l)))
-    const v8u r0 = ROW(0);
-    const v8u r1 = ROW(1);
-    const v8u r2 = ROW(2);
-    const v8u r3 = ROW(3);
-    const v8u r4 = ROW(4);
-    const v8u r5 = ROW(5);
-    const v8u r6 = ROW(6);
-    const v8u r7 = ROW(7);
+    const __m256i r0 = ROW(0);
+    const __m256i r1 = ROW(1);
+    const __m256i r2 = ROW(2);
+    const __m256i r3 = ROW(3);
+    const __m256i r4 = ROW(4);
+    const __m256i r5 = ROW(5);
+    const __m256i r6 = ROW(6);
+    const __m256i r7 = ROW(7);
 #undef ROW
     /* pairs of rows interleaved by 32 bits: p0 = 0 0' 1 1' | 4 4' 5 5', p1 = 2 2' 3 3' | 6 6' 7 7'
      */
-    const v8u p0 = _mm256_unpacklo_epi32(r0, r1);
-    const v8u p1 = _mm256_unpackhi_epi32(r0, r1);
-    const v8u p2 = _mm256_unpacklo_epi32(r2, r3);
-    const v8u p3 = _mm256_unpackhi_epi32(r2, r3);
-    const v8u p4 = _mm256_unpacklo_epi32(r4, r5);
-    const v8u p5 = _mm256_unpackhi_epi32(r4, r5);
-    const v8u p6 = _mm256_unpacklo_epi32(r6, r7);
-    const v8u p7 = _mm256_unpackhi_epi32(r6, r7);
+    const __m256i p0 = _mm256_unpacklo_epi32(r0, r1);
+    const __m256i p1 = _mm256_unpackhi_epi32(r0, r1);
+    const __m256i p2 = _mm256_unpacklo_epi32(r2, r3);
+    const __m256i p3 = _mm256_unpackhi_epi32(r2, r3);
+    const __m256i p4 = _mm256_unpacklo_epi32(r4, r5);
+    const __m256i p5 = _mm256_unpackhi_epi32(r4, r5);
+    const __m256i p6 = _mm256_unpacklo_epi32(r6, r7);
+    const __m256i p7 = _mm256_unpackhi_epi32(r6, r7);
     /* then by 64 bits: entry j of four rows in the low half, entry j + 4 in the high half */
-    const v8u q0 = _mm256_unpacklo_epi64(p0, p2);
-    const v8u q1 = _mm256_unpackhi_epi64(p0, p2);
-    const v8u q2 = _mm256_unpacklo_epi64(p1, p3);
-    const v8u q3 = _mm256_unpackhi_epi64(p1, p3);
-    const v8u q4 = _mm256_unpacklo_epi64(p4, p6);
-    const v8u q5 = _mm256_unpackhi_epi64(p4, p6);
-    const v8u q6 = _mm256_unpacklo_epi64(p5, p7);
-    const v8u q7 = _mm256_unpackhi_epi64(p5, p7);
+    const __m256i q0 = _mm256_unpacklo_epi64(p0, p2);
+    const __m256i q1 = _mm256_unpackhi_epi64(p0, p2);
+    const __m256i q2 = _mm256_unpacklo_epi64(p1, p3);
+    const __m256i q3 = _mm256_unpackhi_epi64(p1, p3);
+    const __m256i q4 = _mm256_unpacklo_epi64(p4, p6);
+    const __m256i q5 = _mm256_unpackhi_epi64(p4, p6);
+    const __m256i q6 = _mm256_unpacklo_epi64(p5, p7);
+    const __m256i q7 = _mm256_unpackhi_epi64(p5, p7);
     /* and the 128-bit halves of rows 0..3 and 4..7 joined */
     e[0] = _mm256_permute2x128_si256(q0, q4, 0x20);
     e[1] = _mm256_permute2x128_si256(q1, q5, 0x20);
@@ -436,21 +562,64 @@ static inline __attribute__((always_inline)) void load_block(const int32_t *t, v
     e[5] = _mm256_permute2x128_si256(q1, q5, 0x31);
     e[6] = _mm256_permute2x128_si256(q2, q6, 0x31);
     e[7] = _mm256_permute2x128_si256(q3, q7, 0x31);
-    const v8u idx9 = _mm256_setr_epi32(0, 9, 18, 27, 36, 45, 54, 63);
+    const __m256i idx9 = _mm256_setr_epi32(0, 9, 18, 27, 36, 45, 54, 63);
     e[8] = _mm256_i32gather_epi32((const int *)(const void *)(t + 8), idx9, 4);
 }
 
+/* e[i] = entry i of the sixteen matrices at t, a group of eight each */
+static inline __attribute__((always_inline)) void load_block(const int32_t *t, v8u e[9])
+{
+    __m256i e0[9];
+    __m256i e1[9];
+    load8(t, e0);
+    load8(t + 9 * GROUP, e1);
+    for (int i = 0; i < 9; i++) {
+        e[i].g[0] = e0[i];
+        e[i].g[1] = e1[i];
+    }
+}
+
 /* abs_sum: |u + v| (the sum modulo 2^32) and, in *neg, the lanes where u + v < 0 */
-static inline __attribute__((always_inline)) v8u abs_sum(v8u u, v8u v, v8u *neg)
+AI v8u abs_sum(v8u u, v8u v, v8u *neg)
 {
     const v8u w = add(u, v);
-    *neg = lt(add(add(SRA(u, 1), SRA(v, 1)), and_(and_(u, v), k32(1u))), _mm256_setzero_si256());
+    *neg = lt(add(add(SRA(u, 1), SRA(v, 1)), and_(and_(u, v), k32(1u))), zero_());
     return neg_if(w, *neg);
 }
 
+/* (a, b, c, d) of lane l of one group as one 128-bit record rec[l]: a 4 x 8 transpose */
+static inline __attribute__((always_inline)) void records8(__m256i a, __m256i b, __m256i c,
+                                                           __m256i d, __m128i rec[GROUP])
+{
+    const __m256i ab0 = _mm256_unpacklo_epi32(a, b); /* lanes 0 1 | 4 5 */
+    const __m256i ab1 = _mm256_unpackhi_epi32(a, b); /* lanes 2 3 | 6 7 */
+    const __m256i cd0 = _mm256_unpacklo_epi32(c, d);
+    const __m256i cd1 = _mm256_unpackhi_epi32(c, d);
+    const __m256i w0 = _mm256_unpacklo_epi64(ab0, cd0); /* lane 0 | lane 4 */
+    const __m256i w1 = _mm256_unpackhi_epi64(ab0, cd0); /* lane 1 | lane 5 */
+    const __m256i w2 = _mm256_unpacklo_epi64(ab1, cd1); /* lane 2 | lane 6 */
+    const __m256i w3 = _mm256_unpackhi_epi64(ab1, cd1); /* lane 3 | lane 7 */
+    rec[0] = _mm256_castsi256_si128(w0);
+    rec[1] = _mm256_castsi256_si128(w1);
+    rec[2] = _mm256_castsi256_si128(w2);
+    rec[3] = _mm256_castsi256_si128(w3);
+    rec[4] = _mm256_extracti128_si256(w0, 1);
+    rec[5] = _mm256_extracti128_si256(w1, 1);
+    rec[6] = _mm256_extracti128_si256(w2, 1);
+    rec[7] = _mm256_extracti128_si256(w3, 1);
+}
+
+/* (a, b, c, d) of lane l as one 128-bit record rec[l], for both groups */
+static inline __attribute__((always_inline)) void records(v8u a, v8u b, v8u c, v8u d,
+                                                          __m128i rec[LANES])
+{
+    records8(a.g[0], b.g[0], c.g[0], d.g[0], rec);
+    records8(a.g[1], b.g[1], c.g[1], d.g[1], rec + GROUP);
+}
+
 /*
- * The eight matrices at t (9 entries each) for sequence si: extract_q's
- * angles into out[0..7] (and alt) in the lanes it can do; returns those
+ * The sixteen matrices at t (9 entries each) for sequence si: extract_q's
+ * angles into out[0..15] (and alt) in the lanes it can do; returns those
  * lanes as bits (lane l: bit l).  The others are left to the caller.
  */
 static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles_q *out,
@@ -458,10 +627,10 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
 {
     v8u e[9];
     load_block(t, e);
-    const v8u zero = _mm256_setzero_si256();
+    const v8u zero = zero_();
     v8u bad = zero;
     const v8u dev = rotation_deviation(e, &bad);
-    bad = or_(bad, xor_(le_uc(dev, DEV_SKIP), k32(0xFFFFFFFFu)));
+    bad = or_(bad, not_(le_uc(dev, DEV_SKIP)));
 #define M(r, c) e[si->idx[3 * (r) + (c)]]
     const int odd = si->parity < 0;
     const int euler = si->euler != 0;
@@ -498,15 +667,14 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
     v8u phi_o = phi;
     v8u psi_o = psi_far;
     v8u lock = zero;
-    if ((unsigned)_mm256_movemask_ps(
-            _mm256_castsi256_ps(andnot_(or_(fast, bad), k32(0xFFFFFFFFu)))) != 0u) {
+    if (lanes_of(not_(or_(fast, bad))) != 0u) {
         /* near the lock (in some lane): the combination from its well-conditioned pair,
          * Cardanian (t12 + sigma t01, t11 - sigma t02), Eulerian (t12 - sigma t21, t11 +
          * sigma t22) */
         const v8u m1 = euler ? M(2, 1) : M(0, 1);
         const v8u m2 = euler ? M(2, 2) : M(0, 2);
-        const v8u neg1 = euler ? sum : xor_(sum, k32(0xFFFFFFFFu)); /* the lanes of -m1 */
-        const v8u neg2 = euler ? xor_(sum, k32(0xFFFFFFFFu)) : sum; /* the lanes of -m2 */
+        const v8u neg1 = euler ? sum : not_(sum); /* the lanes of -m1 */
+        const v8u neg2 = euler ? not_(sum) : sum; /* the lanes of -m2 */
         v8u sy;
         v8u sx;
         const v8u cy = abs_sum(M(1, 2), neg_if(m1, neg1), &sy);
@@ -514,7 +682,7 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
         if (odd) {
             /* extract_q flips only for cy != 0; cy = 0 is num = 0 below, an octant edge that
              * the single call takes, so the flip needs no such test here */
-            sy = xor_(sy, k32(0xFFFFFFFFu));
+            sy = not_(sy);
         }
         v8u edge = zero;
         const v8u cmb = atan2_oct(cy, cx, sy, sx, NULL, &edge);
@@ -523,31 +691,16 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
         combo = sel(fast, combo, cmb);
         phi_o = sel(at, cmb, phi);
         const v8u d = sub(cmb, phi);
-        psi_o = sel(fast, psi_far, sel(at, zero, neg_if(d, xor_(sum, k32(0xFFFFFFFFu)))));
+        psi_o = sel(fast, psi_far, sel(at, zero, neg_if(d, not_(sum))));
         lock = and_(at, sel(sum, k32((uint32_t)CARDAN_LOCK_SUM), k32((uint32_t)CARDAN_LOCK_DIFF)));
     }
 #undef M
-    const unsigned done = (unsigned)~_mm256_movemask_ps(_mm256_castsi256_ps(bad)) & 0xFFu;
-    /* (phi, theta, psi, combo) of lane l as one 128-bit record: a 4 x 8 transpose */
-    const v8u pt0 = _mm256_unpacklo_epi32(phi_o, theta); /* lanes 0 1 | 4 5 */
-    const v8u pt1 = _mm256_unpackhi_epi32(phi_o, theta); /* lanes 2 3 | 6 7 */
-    const v8u pc0 = _mm256_unpacklo_epi32(psi_o, combo);
-    const v8u pc1 = _mm256_unpackhi_epi32(psi_o, combo);
-    const v8u w0 = _mm256_unpacklo_epi64(pt0, pc0); /* lane 0 | lane 4 */
-    const v8u w1 = _mm256_unpackhi_epi64(pt0, pc0); /* lane 1 | lane 5 */
-    const v8u w2 = _mm256_unpacklo_epi64(pt1, pc1); /* lane 2 | lane 6 */
-    const v8u w3 = _mm256_unpackhi_epi64(pt1, pc1); /* lane 3 | lane 7 */
+    const unsigned done = ~lanes_of(bad) & ((1u << LANES) - 1u);
     __m128i rec[LANES];
-    rec[0] = _mm256_castsi256_si128(w0);
-    rec[1] = _mm256_castsi256_si128(w1);
-    rec[2] = _mm256_castsi256_si128(w2);
-    rec[3] = _mm256_castsi256_si128(w3);
-    rec[4] = _mm256_extracti128_si256(w0, 1);
-    rec[5] = _mm256_extracti128_si256(w1, 1);
-    rec[6] = _mm256_extracti128_si256(w2, 1);
-    rec[7] = _mm256_extracti128_si256(w3, 1);
+    records(phi_o, theta, psi_o, combo, rec);
     int32_t lk[LANES];
-    _mm256_storeu_si256((__m256i *)(void *)lk, lock);
+    _mm256_storeu_si256((__m256i *)(void *)lk, lock.g[0]);
+    _mm256_storeu_si256((__m256i *)(void *)(lk + GROUP), lock.g[1]);
     for (int l = 0; l < LANES; l++) {
         if (!(done & (1u << l))) {
             continue;
@@ -560,23 +713,7 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
     if (alt != NULL) {
         /* put_angles_q's other set: phi and psi + pi, theta -theta (Eulerian) or pi - theta */
         const v8u hp = k32(0x80000000u);
-        const v8u ath = sub(euler ? zero : hp, theta);
-        const v8u apt0 = _mm256_unpacklo_epi32(add(phi_o, hp), ath);
-        const v8u apt1 = _mm256_unpackhi_epi32(add(phi_o, hp), ath);
-        const v8u apc0 = _mm256_unpacklo_epi32(add(psi_o, hp), combo);
-        const v8u apc1 = _mm256_unpackhi_epi32(add(psi_o, hp), combo);
-        const v8u aw0 = _mm256_unpacklo_epi64(apt0, apc0);
-        const v8u aw1 = _mm256_unpackhi_epi64(apt0, apc0);
-        const v8u aw2 = _mm256_unpacklo_epi64(apt1, apc1);
-        const v8u aw3 = _mm256_unpackhi_epi64(apt1, apc1);
-        rec[0] = _mm256_castsi256_si128(aw0);
-        rec[1] = _mm256_castsi256_si128(aw1);
-        rec[2] = _mm256_castsi256_si128(aw2);
-        rec[3] = _mm256_castsi256_si128(aw3);
-        rec[4] = _mm256_extracti128_si256(aw0, 1);
-        rec[5] = _mm256_extracti128_si256(aw1, 1);
-        rec[6] = _mm256_extracti128_si256(aw2, 1);
-        rec[7] = _mm256_extracti128_si256(aw3, 1);
+        records(add(phi_o, hp), sub(euler ? zero : hp, theta), add(psi_o, hp), combo, rec);
         for (int l = 0; l < LANES; l++) {
             if (!(done & (1u << l))) {
                 continue;
@@ -595,23 +732,38 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
 {
     const cardan_seq_info *si = &cardan_seq_table[seq];
     cardan_status first = CARDAN_OK;
-    size_t i = 0;
-    for (; i + LANES <= n; i += LANES) {
+    /* not entered for n = 0, where t and out may be NULL */
+    for (size_t i = 0; i < n; i += LANES) {
+        const size_t cnt = n - i < LANES ? n - i : LANES;
+        const int32_t *ti = t + 9 * i;
+        cardan_angles_q *oi = out + i;
         cardan_angles_q *ai = alt != NULL ? alt + i : NULL;
-        const unsigned done = block(si, t + 9 * i, out + i, ai);
-        if (done == 0xFFu) {
-            if (st != NULL) {
-                for (size_t l = 0; l < LANES; l++) {
-                    st[i + l] = CARDAN_OK;
+        unsigned done;
+        if (cnt == LANES) {
+            done = block(si, ti, oi, ai);
+        } else {
+            /* the last 1..15 matrices, padded to a block with identity matrices */
+            int32_t tp[9 * LANES];
+            cardan_angles_q op[LANES];
+            cardan_angles_q ap[LANES];
+            for (size_t k = 0; k < 9 * LANES; k++) {
+                tp[k] = k < 9 * cnt ? ti[k] : (k % 9 % 4 == 0 ? CARDAN_Q30_ONE : 0);
+            }
+            done = block(si, tp, op, ai != NULL ? ap : NULL) & ((1u << cnt) - 1u);
+            for (size_t l = 0; l < cnt; l++) {
+                if (done & (1u << l)) {
+                    oi[l] = op[l];
+                    if (ai != NULL) {
+                        ai[l] = ap[l];
+                    }
                 }
             }
-            continue;
         }
-        for (size_t l = 0; l < LANES; l++) {
+        for (size_t l = 0; l < cnt; l++) {
             cardan_status s = CARDAN_OK;
             if (!(done & (1u << l))) {
                 /* the single call: the nearest rotation, an octant edge, or the error */
-                s = cardan_angles_from_matrix_q30(seq, t + 9 * (i + l), out + i + l,
+                s = cardan_angles_from_matrix_q30(seq, ti + 9 * l, oi + l,
                                                   ai != NULL ? ai + l : NULL);
             }
             if (st != NULL) {
@@ -619,13 +771,6 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
             }
             first = first == CARDAN_OK ? s : first;
         }
-    }
-    if (i < n) {
-        /* the tail of n (not reached for n = 0, where t and out may be NULL) */
-        const cardan_status tail = cardan_angles_from_matrices_q30_loop(
-            seq, n - i, t + 9 * i, out + i, alt != NULL ? alt + i : NULL,
-            st != NULL ? st + i : NULL);
-        first = first == CARDAN_OK ? tail : first;
     }
     return first;
 }

@@ -2138,7 +2138,7 @@ MANY_CHECK(many_check_q_avx2, int32_t, cardan_angles_q, cardan_angles_from_matri
 
 /*
  * cardan_angles_from_matrices_q30 (and its loop and, on CPUs with AVX2, its
- * eight lanes) against cardan_angles_from_matrix_q30 on the mixed set, bit
+ * sixteen lanes) against cardan_angles_from_matrix_q30 on the mixed set, bit
  * for bit and status for status, for all 12 sequences; its argument errors.
  */
 static void test_matrices_same_bits(void)
@@ -2182,7 +2182,7 @@ static void test_matrices_same_bits(void)
                 "(%ld failed, %ld locked, %ld beyond FAST_MAX)",
                 (int)MANY_N, lanes ? " and its AVX2 lanes" : "", bad, failed, locked, near);
     if (!lanes) {
-        test_skip("this CPU has no AVX2 (or this is not x86-64): the eight-lane object is not "
+        test_skip("this CPU has no AVX2 (or this is not x86-64): the AVX2 lanes are not "
                   "run; the public entry and the loop were compared");
     }
     /* argument errors: nothing written */
