@@ -54,6 +54,12 @@
 #else
 #define CARDAN_FIXED_QINLINE
 #endif
+/* A 32 x 32 -> 64 multiply (and accumulate) in one instruction: every core but Thumb-1 ones. */
+#if !CARDAN_FIXED_THUMB1
+#define CARDAN_FIXED_MUL64 1
+#else
+#define CARDAN_FIXED_MUL64 0
+#endif
 #if !CARDAN_FIXED_THUMB1 && defined(__GNUC__) && UINT_MAX == 0xFFFFFFFFu
 #define CARDAN_FIXED_CLZ 1
 #else
@@ -579,6 +585,41 @@ static uint32_t rotation_deviation(const int32_t t[9])
 }
 
 /*
+ * 1 when rotation_deviation(t) <= DEV_SKIP follows from the exact
+ * deviations (64-bit products), else 0 (rotation_deviation decides).  Each of
+ * its six values V is within 7.76 LSB of the exact deviation D it stands
+ * for: in t t' = a a' 2^30 + (a b' + b a') 2^15 + b b' with b = 2 h + beta
+ * (beta 0 or 1), the dropped terms (a beta' + beta a') / 2^15 and b b' / 2^30
+ * are below 2.0021 + 0.25 LSB per product (|a| <= 32801, |b| <= 2^14), at
+ * most 3 products, and the floor of the middle sum takes less than 1 LSB.
+ * So every |D| <= 8 LSB gives every |V| < 15.8, i.e. at most 15 (and no
+ * wrap-around of V modulo 2^32).  It also keeps the elements within
+ * ELEM_MAX: rows 1 and 2 within 2^30 + 4 by their norms, row 3 within 2^30 +
+ * 16 by the cross product.  The sums are formed modulo 2^64: the norms are
+ * exact for any input (each square below 2^62), and once they pass, the
+ * other sums are exact too.  For cores with a 64-bit multiply: 18 of them
+ * instead of 48 32-bit ones and the split.
+ */
+static int deviation_small(const int32_t t[9])
+{
+#define P(i, j) ((uint64_t)((int64_t)t[i] * t[j]))
+#define R3(i)   ((uint64_t)((int64_t)t[i] * ((int64_t)1 << 30)))
+    /* in Q60: one = 2^60, 8 LSB = 2^33; |d| <= 2^33 as one unsigned compare */
+    const uint64_t one = (uint64_t)1 << 60;
+    const uint64_t lim = (uint64_t)1 << 33;
+    const uint64_t d0 = P(0, 0) + P(1, 1) + P(2, 2) - one;
+    const uint64_t d1 = P(3, 3) + P(4, 4) + P(5, 5) - one;
+    const uint64_t d2 = P(0, 3) + P(1, 4) + P(2, 5);
+    const uint64_t d3 = P(1, 5) - P(2, 4) - R3(6);
+    const uint64_t d4 = P(2, 3) - P(0, 5) - R3(7);
+    const uint64_t d5 = P(0, 4) - P(1, 3) - R3(8);
+#undef P
+#undef R3
+    return (d0 + lim <= 2u * lim) & (d1 + lim <= 2u * lim) & (d2 + lim <= 2u * lim) &
+           (d3 + lim <= 2u * lim) & (d4 + lim <= 2u * lim) & (d5 + lim <= 2u * lim);
+}
+
+/*
  * Checks t and returns in *use the matrix to take angles from: t itself when
  * its deviation is at most DEV_SKIP, else its orthogonal polar factor by
  * Newton-Schulz steps X <- X + (I - X X^T) X / 2 in Q30 (quadratic: a
@@ -589,6 +630,12 @@ static cardan_status prepare_matrix(const int32_t t[9], int32_t buf[9], const in
     if (t == NULL) {
         return CARDAN_ERR_ARG;
     }
+#if CARDAN_FIXED_MUL64
+    if (deviation_small(t)) {
+        *use = t;
+        return CARDAN_OK;
+    }
+#endif
     /* elements beyond ELEM_MAX give UINT32_MAX too */
     uint32_t dev = rotation_deviation(t);
     if (dev > (uint32_t)CARDAN_ROT_TOL_Q) {
@@ -1291,6 +1338,12 @@ CARDAN_FIXED_NOINLINE static uint32_t quat_octant(uint32_t num, uint32_t den, ui
 #endif
     }
     return a;
+}
+
+uint32_t cardan_fixed_test_deviation(const int32_t t[9], int *small)
+{
+    *small = deviation_small(t);
+    return rotation_deviation(t);
 }
 
 uint32_t cardan_fixed_test_octant(uint32_t num, uint32_t den, uint32_t *mag)

@@ -78,7 +78,7 @@
  * 5.6e-8 at c >= 1e-2, 4.9e-10 rad / c nearer the lock).  Cost (make
  * bench-target, QEMU instruction counts on seeded Q14 quaternions, XYZ / ZYX
  * / ZXZ): Cortex-M0 633 / 625 / 606 (the matrix path: 1,046 / 1,049 /
- * 1,045), Cortex-M4F 433 / 429 / 416 (702 / 699 / 692); on the M0, 407 of
+ * 1,045), Cortex-M4F 433 / 429 / 416 (613 / 612 / 603); on the M0, 407 of
  * them are the three atan2.  The Q30 entry on the same quaternions times
  * 2^16 (the node's call): M0 652 / 643 / 630, M4F 438 / 435 / 425
  * (components of +-1.0 or beyond take a 64-bit path).  Results are
@@ -120,6 +120,9 @@ extern "C" {
  * rotations and the matrices of cardan_matrix_from_quat_q14/q30 stay below
  * 6 LSB and are used as they are.  The deviation is computed in 32-bit
  * products, within 8 LSB of the exact one (the thresholds apply to it).
+ * Cores with a 64-bit multiply (hosts, Cortex-M4F) first compute the exact
+ * deviation; within 8 LSB the 32-bit one is at most 16, so the matrix is
+ * used as it is without it (the same outcome, fewer instructions).
  */
 #define CARDAN_ROT_TOL_Q 1073742
 

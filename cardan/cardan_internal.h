@@ -89,6 +89,9 @@ cardan_status cardan_angles_from_quat_avx2(cardan_seq seq, const double q[4], ca
 uint32_t cardan_fixed_test_octant(uint32_t num, uint32_t den, uint32_t *mag);
 void cardan_fixed_test_tables(const uint32_t **qatan, const uint32_t **qlen, const uint32_t **qrc,
                               const uint16_t **recip);
+/* The matrix check's deviation of t in Q30 LSB (UINT32_MAX for an element beyond the
+ * tolerance) and in *small the 64-bit shortcut's verdict (1: the deviation is at most 16). */
+uint32_t cardan_fixed_test_deviation(const int32_t t[9], int *small);
 
 /** Entry of the base matrix: element (m, n) of T relabelled for info. */
 #define CARDAN_M(info, t, m, n) ((t)[(info)->idx[3 * (m) + (n)]])

@@ -571,6 +571,100 @@ static void test_not_quite_rotation(void)
     report("stretched matrices (deviation up to 8e-4)", &e);
 }
 
+/* 1 when all six deviations of t (|r1|^2 - 1, |r2|^2 - 1, r1.r2, r1 x r2 - r3) are within
+ * 8 Q30 LSB, exactly (128-bit integers). */
+static int deviations_within_8(const int32_t t[9])
+{
+    __extension__ typedef __int128 i128; /* GCC and Clang on 64-bit hosts */
+    const i128 one = (i128)1 << 60;
+    const i128 d[6] = {
+        (i128)t[0] * t[0] + (i128)t[1] * t[1] + (i128)t[2] * t[2] - one,
+        (i128)t[3] * t[3] + (i128)t[4] * t[4] + (i128)t[5] * t[5] - one,
+        (i128)t[0] * t[3] + (i128)t[1] * t[4] + (i128)t[2] * t[5],
+        (i128)t[1] * t[5] - (i128)t[2] * t[4] - ((i128)t[6] << 30),
+        (i128)t[2] * t[3] - (i128)t[0] * t[5] - ((i128)t[7] << 30),
+        (i128)t[0] * t[4] - (i128)t[1] * t[3] - ((i128)t[8] << 30),
+    };
+    for (int i = 0; i < 6; i++) {
+        if (d[i] > ((i128)8 << 30) || d[i] < -((i128)8 << 30)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/*
+ * The matrix check's 64-bit shortcut (hosts and cores with a 64-bit multiply
+ * take it before the 32-bit deviation): its verdict is the exact predicate
+ * "every deviation within 8 LSB" (against 128-bit integers), and whenever it
+ * holds the 32-bit deviation is at most 15, so the shortcut takes only
+ * matrices the full check would take as they are (DEV_SKIP = 16).  Rounded
+ * rotations with every element moved by up to p LSB (p up to 12) put the
+ * deviations on both sides of 8 LSB; random words, elements at and beyond the
+ * tolerance and INT32_MIN must be refused without overflow (UBSan).
+ */
+static void test_deviation_shortcut(void)
+{
+    static const int32_t pmax[8] = {0, 1, 2, 3, 4, 6, 8, 12};
+    static const int32_t edge[4] = {ELEM_MAX, ELEM_MAX + 1, INT32_MIN, -ELEM_MAX - 1};
+    long n = 0;
+    long wrong = 0;
+    long taken = 0;
+    long beyond = 0;
+    long rounded_taken = 0;
+    long rounded = 0;
+    uint32_t worst = 0;
+    uint32_t refused_best = UINT32_MAX;
+    rng_state = 0x5DEECE66D1234567u;
+    for (int k = 0; k < 600000; k++) {
+        int32_t m[9];
+        const int family = k % 6;
+        if (family == 4) {
+            for (int i = 0; i < 9; i++) {
+                m[i] = (int32_t)(uint32_t)rng_next();
+            }
+        } else {
+            ld q[4];
+            rng_quat(q);
+            ld t[3][3];
+            quat_matrix_ld(q, t);
+            matrix_q30(t, m);
+            const int32_t p = family == 0 ? 0 : pmax[rng_next() % 8];
+            for (int i = 0; i < 9 && p > 0; i++) {
+                m[i] += (int32_t)(rng_next() % (uint64_t)(2 * p + 1)) - p;
+            }
+            if (family == 5) {
+                m[rng_next() % 9] = edge[rng_next() % 4];
+            }
+        }
+        int small = -1;
+        const uint32_t dev = cardan_fixed_test_deviation(m, &small);
+        const int exact = deviations_within_8(m);
+        n++;
+        wrong += small != exact;
+        if (small == 1) {
+            taken++;
+            worst = dev > worst ? dev : worst;
+            beyond += dev > 15u;
+        } else if (dev <= 16u) {
+            refused_best = dev < refused_best ? dev : refused_best;
+        }
+        if (family == 0) {
+            rounded++;
+            rounded_taken += small == 1;
+        }
+    }
+    CHECK(wrong == 0, "%ld of %ld verdicts differ from the exact 128-bit predicate", wrong, n);
+    CHECK(beyond == 0, "%ld matrices taken by the shortcut have a deviation above 15", beyond);
+    CHECK(rounded_taken == rounded, "%ld of %ld rounded rotations missed the shortcut",
+          rounded - rounded_taken, rounded);
+    test_figure("deviation shortcut",
+                "%ld matrices: %ld taken (largest 32-bit deviation among them %u LSB, bound 15); "
+                "%ld of %ld rounded rotations taken; smallest deviation of a refused matrix "
+                "that the full check takes as it is: %u LSB",
+                n, taken, (unsigned)worst, rounded_taken, rounded, (unsigned)refused_best);
+}
+
 /* ---- quaternions ---- */
 
 /* Largest element error (Q30 LSB) of the library's matrix against the normalised long-double one.
@@ -2210,6 +2304,7 @@ static const test_case cases[] = {
     TEST(test_near_lock),
     TEST(test_shared_vectors),
     TEST(test_not_quite_rotation),
+    TEST(test_deviation_shortcut),
     TEST(test_quat_matrix),
     TEST(test_quat_q14_bound),
     TEST(test_quat_random),

@@ -33,6 +33,8 @@
 #define N_QLOCK 96   /* quaternions at exact locks and midpoints (x 12 sequences each) */
 #define N_NOISY 100  /* perturbed matrices within the tolerance (Newton-Schulz path) */
 #define N_BAD   24   /* matrices beyond the tolerance (error path) */
+#define N_EDGE  200  /* rotations moved by 1..12 LSB (either side of the matrix check's shortcuts) \
+                      */
 #define N_EPS   8    /* near-lock offsets per lock matrix */
 #define N_WALK  400  /* tracker samples per sequence */
 #define N_JOINT 100  /* joint angle pairs */
@@ -305,6 +307,17 @@ static void dump_fixed(void)
             t[k] += rng_range(amp);
         }
         extract_all_q("anoisy", i, t);
+    }
+    /* rotations with every element moved by up to 1..12 LSB: deviations on both sides of the
+     * 8 LSB of the 64-bit shortcut (M4F and hosts, not the M0) and of DEV_SKIP */
+    for (int i = 0; i < N_EDGE; i++) {
+        int16_t q[4];
+        rand_q14(q);
+        (void)cardan_matrix_from_quat_q14(q, t);
+        for (int k = 0; k < 9; k++) {
+            t[k] += rng_range(1u + (uint32_t)i % 12u);
+        }
+        extract_all_q("aedge", i, t);
     }
     /* exact gimbal locks and near-lock matrices */
     for (int k = 0; k < 24; k++) {
