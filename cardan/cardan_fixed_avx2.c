@@ -245,15 +245,23 @@ AI v8u float_exp(v8u v)
                     _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23)}};
     return r;
 }
-AI __m256i tab16_g(const uint16_t *tab, __m256i idx)
+/*
+ * recip_tab[k] for k in 0..255 without a gather (a gather of eight is the
+ * slowest operation of the block): round(2^24 / (256.5 + k)), the quotient
+ * (exact operands) rounded to float by vdivps, then to the nearest integer.
+ * Every entry equals the table's (test_fixed checks all 256; the nearest
+ * exact quotient to a tie is 0.00064 from it); both roundings are MXCSR's,
+ * which must be round to nearest (the entry point checks it).
+ */
+AI __m256i recip_seed_g(__m256i k)
 {
-    /* 32-bit reads, the low half kept (the table has a pad entry after its last) */
-    return _mm256_and_si256(_mm256_i32gather_epi32((const int *)(const void *)tab, idx, 2),
-                            _mm256_set1_epi32(0xFFFF));
+    const __m256 q = _mm256_div_ps(_mm256_set1_ps(16777216.0f),
+                                   _mm256_add_ps(_mm256_cvtepi32_ps(k), _mm256_set1_ps(256.5f)));
+    return _mm256_cvtps_epi32(q);
 }
-AI v8u tab16(const uint16_t *tab, v8u idx)
+AI v8u recip_seed(v8u k)
 {
-    const v8u r = {{tab16_g(tab, idx.g[0]), tab16_g(tab, idx.g[1])}};
+    const v8u r = {{recip_seed_g(k.g[0]), recip_seed_g(k.g[1])}};
     return r;
 }
 /* tab[k] of a 33-entry table for k in 0..31 (32 is the caller's), by permutes within
@@ -284,7 +292,7 @@ AI v8u tab33(const uint32_t *tab, v8u k)
 /* table_k: k = round(32 num / den) from the reciprocal table, at most 32 */
 AI v8u table_k(v8u num, v8u den)
 {
-    const v8u r = tab16(recip_tab, and_(SRL(den, 21), k32(0xFFu)));
+    const v8u r = recip_seed(and_(SRL(den, 21), k32(0xFFu)));
     const v8u k = SRL(add(SRL(mul(SRL(num, 14), r), 25), k32(1u)), 1);
     return min_u(k, k32(32u));
 }
@@ -292,7 +300,7 @@ AI v8u table_k(v8u num, v8u den)
 /* recip_turn: 1/X in turn units for X in [2^30, 2^31) */
 AI v8u recip_turn(v8u xn)
 {
-    const v8u r16 = tab16(recip_tab, and_(SRL(xn, 22), k32(0xFFu)));
+    const v8u r16 = recip_seed(and_(SRL(xn, 22), k32(0xFFu)));
     const v8u e1 = sub(k32(0x40000000u), mul(SRL(xn, 16), r16));
     const v8u e8 = sub(SLL(e1, 8), SRL(mul(and_(xn, k32(0xFFFFu)), r16), 8));
     const v8u f0 = SRA(e8, 14);
@@ -730,6 +738,12 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
                                                    cardan_angles_q *out, cardan_angles_q *alt,
                                                    cardan_status *st)
 {
+    /* the lanes' float steps (recip_seed, float_exp) want MXCSR's round to nearest (RC = 0)
+     * and the inexact exception masked (PM); otherwise the loop over the single call */
+    const unsigned csr = _mm_getcsr();
+    if ((csr & 0x6000u) != 0u || (csr & 0x1000u) == 0u) {
+        return cardan_angles_from_matrices_q30_loop(seq, n, t, out, alt, st);
+    }
     const cardan_seq_info *si = &cardan_seq_table[seq];
     cardan_status first = CARDAN_OK;
     /* not entered for n = 0, where t and out may be NULL */
@@ -773,4 +787,13 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
         }
     }
     return first;
+}
+
+void cardan_fixed_avx2_test_seeds(uint32_t seed[256])
+{
+    for (uint32_t k = 0; k < 256u; k += 8u) {
+        const __m256i idx =
+            _mm256_add_epi32(_mm256_set1_epi32((int)k), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        _mm256_storeu_si256((__m256i *)(void *)(seed + k), recip_seed_g(idx));
+    }
 }

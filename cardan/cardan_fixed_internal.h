@@ -104,10 +104,16 @@ cardan_status cardan_angles_from_matrices_q30_loop(cardan_seq seq, size_t n, con
  * cardan_angles_from_matrices_q30 in sixteen AVX2 lanes (cardan_fixed_avx2.c,
  * x86-64): the same arguments (checked by the caller) and results bit for bit;
  * the matrices its lanes leave (not a rotation to DEV_SKIP as it is, or an
- * atan2 vector on an octant edge) go to cardan_angles_from_matrix_q30.
+ * atan2 vector on an octant edge) go to cardan_angles_from_matrix_q30.  With
+ * an MXCSR rounding mode other than to nearest, or the inexact exception
+ * unmasked, the whole call is cardan_angles_from_matrices_q30_loop.
  */
 cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, const int32_t *t,
                                                    cardan_angles_q *out, cardan_angles_q *alt,
                                                    cardan_status *st);
+
+/* The AVX2 lanes' recip_tab entries 0..255, computed as the lanes compute them (for
+ * host_tests/test_fixed.c, on CPUs with AVX2, under round to nearest). */
+void cardan_fixed_avx2_test_seeds(uint32_t seed[256]);
 
 #endif

@@ -9,6 +9,7 @@
  * angles read with atan2l.  The lock combinations are derived numerically
  * from the convention's matrices, not taken from the library.
  */
+#include <fenv.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -581,9 +582,9 @@ static int deviations_within_8(const int32_t t[9])
         (i128)t[0] * t[0] + (i128)t[1] * t[1] + (i128)t[2] * t[2] - one,
         (i128)t[3] * t[3] + (i128)t[4] * t[4] + (i128)t[5] * t[5] - one,
         (i128)t[0] * t[3] + (i128)t[1] * t[4] + (i128)t[2] * t[5],
-        (i128)t[1] * t[5] - (i128)t[2] * t[4] - ((i128)t[6] << 30),
-        (i128)t[2] * t[3] - (i128)t[0] * t[5] - ((i128)t[7] << 30),
-        (i128)t[0] * t[4] - (i128)t[1] * t[3] - ((i128)t[8] << 30),
+        (i128)t[1] * t[5] - (i128)t[2] * t[4] - (i128)t[6] * ((i128)1 << 30),
+        (i128)t[2] * t[3] - (i128)t[0] * t[5] - (i128)t[7] * ((i128)1 << 30),
+        (i128)t[0] * t[4] - (i128)t[1] * t[3] - (i128)t[8] * ((i128)1 << 30),
     };
     for (int i = 0; i < 6; i++) {
         if (d[i] > ((i128)8 << 30) || d[i] < -((i128)8 << 30)) {
@@ -2271,6 +2272,38 @@ static void test_matrices_same_bits(void)
         }
     }
     CHECK(bad == 0, "%ld mismatches between the many-matrix entries and the single call", bad);
+#if defined(CARDAN_TEST_AVX2)
+    if (lanes) {
+        /* the lanes' reciprocal seeds (a float division) against the table, all 256 */
+        const uint32_t *qa;
+        const uint32_t *ql;
+        const uint32_t *qr;
+        const uint16_t *recip;
+        cardan_fixed_test_tables(&qa, &ql, &qr, &recip);
+        uint32_t seed[256];
+        cardan_fixed_avx2_test_seeds(seed);
+        int seeds_bad = 0;
+        for (int k = 0; k < 256; k++) {
+            seeds_bad += seed[k] != recip[k];
+        }
+        CHECK(seeds_bad == 0, "%d of 256 lane reciprocal seeds differ from recip_tab", seeds_bad);
+        /* other rounding modes: the same bits (the entry leaves the lanes for the loop) */
+        static const int modes[3] = {FE_UPWARD, FE_DOWNWARD, FE_TOWARDZERO};
+        long bad_modes = 0;
+        for (int m = 0; m < 3; m++) {
+            const cardan_seq seq = seq_of(m);
+            rng_state = 0x0123456789ABCDEFu + (uint64_t)m;
+            for (size_t k = 0; k < MANY_N; k++) {
+                many_matrix_q30(m, tm + 9 * k);
+            }
+            CHECK(fesetround(modes[m]) == 0, "fesetround %d", modes[m]);
+            bad_modes += many_check_q_avx2(seq, tm, o1, a1, o2, a2, st, st2);
+            (void)fesetround(FE_TONEAREST);
+        }
+        CHECK(bad_modes == 0, "%ld mismatches of the AVX2 entry under directed rounding",
+              bad_modes);
+    }
+#endif
     test_figure("many Q30 matrices",
                 "12 x %d mixed matrices through the public entry, its loop%s: %ld mismatches "
                 "(%ld failed, %ld locked, %ld beyond FAST_MAX)",
