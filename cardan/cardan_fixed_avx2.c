@@ -7,10 +7,10 @@
  * run-time dispatch.  Each lane computes what cardan_fixed.c computes for one
  * matrix, operation for operation: the 32-bit products there are products
  * modulo 2^32 (vpmulld), their shifts are logical (unsigned) or floor
- * (signed: asr32 = vpsrad), the same tables (cardan_fixed_internal.h) are
- * read by gathers (the 256-entry reciprocal table) or by permutes within
- * registers (the 33-entry ones), and where cardan_fixed.c branches on a value
- * the lanes select.  So every lane has the bits of
+ * (signed: asr32 = vpsrad), the 33-entry tables (cardan_fixed_internal.h)
+ * are read by permutes within registers, the 256-entry reciprocal table is
+ * computed (recip_seed: a float division, equal to every entry), and where
+ * cardan_fixed.c branches on a value the lanes select.  So every lane has the bits of
  * cardan_angles_from_matrix_q30 (host_tests/test_fixed.c compares them).
  *
  * The lanes take a matrix whose deviation from a rotation is at most
