@@ -183,7 +183,7 @@ cardan_status cardan_angles_from_matrix_q30(cardan_seq seq, const int32_t t[9],
  * Returns CARDAN_ERR_ARG for an invalid seq or NULL t or out (n > 0), else
  * the error of the first matrix that failed, or CARDAN_OK; a failed matrix
  * leaves out[i] and alt[i] untouched and the rest go on.  On x86-64 CPUs with
- * AVX2 sixteen matrices at a time in vector lanes (for host simulation of
+ * AVX2 24 matrices at a time in vector lanes (for host simulation of
  * recorded series); elsewhere a loop over the single call.  t must not
  * overlap out, alt or st.
  */

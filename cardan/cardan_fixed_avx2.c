@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /**
  * @file cardan_fixed_avx2.c
- * @brief cardan_angles_from_matrices_q30 for x86-64 CPUs with AVX2: sixteen matrices per block.
+ * @brief cardan_angles_from_matrices_q30 for x86-64 CPUs with AVX2: 24 matrices per block.
  *
  * Compiled with -mavx2 and reached through cardan_angles_from_matrices_q30's
  * run-time dispatch.  Each lane computes what cardan_fixed.c computes for one
@@ -22,8 +22,8 @@
  * The octant edges are those of phi's vector and, near the lock, of the
  * combination's pair (theta's and psi's atan2 have none).
  *
- * A block is two groups of eight lanes worked side by side (see v8u).  The
- * last 1..15 matrices of a call are padded to a block with identity
+ * A block is three groups of eight lanes worked side by side (see v8u).  The
+ * last 1..23 matrices of a call are padded to a block with identity
  * matrices, whose lanes are computed and dropped.
  */
 #include <immintrin.h>
@@ -35,37 +35,40 @@
 #include "cardan_internal.h"
 
 /*
- * The lanes: two groups of eight uint32_t (or int32_t) lanes, one matrix per
- * lane; masks are all ones or all zeros.  Every operation below is applied
- * to both groups, one after the other: two independent dependency chains,
- * which the core overlaps (one group alone waits on the latency of its
- * chain: phi's atan2, then its length, then psi's reciprocal and atan2).
+ * The lanes: three groups of eight uint32_t (or int32_t) lanes, one matrix
+ * per lane; masks are all ones or all zeros.  Every operation below is
+ * applied to each group, one after the other: three independent dependency
+ * chains, which the core overlaps (one group alone waits on the latency of
+ * its chain: phi's atan2, then its length, then psi's reciprocal and atan2).
+ * Per matrix on the x86-64 (Zen 4) this was measured on, 16 lanes took
+ * about 0.8 of the time of 8, and 24 about 0.94 of 16; 32 were slower (spills).
  */
 typedef struct {
-    __m256i g[2];
+    __m256i g[3];
 } v8u;
 
 #define GROUP 8           /* lanes per AVX2 register */
-#define LANES (2 * GROUP) /* matrices per block */
+#define LANES (3 * GROUP) /* matrices per block */
 
 #define AI static inline __attribute__((always_inline))
-/* op(a), op(a, b), op(a, b, c) for both groups */
+/* op(a), op(a, b), op(a, b, c) for each group */
 #define VX1(op, a)                                                                                 \
     {                                                                                              \
         {                                                                                          \
-            op((a).g[0]), op((a).g[1])                                                             \
+            op((a).g[0]), op((a).g[1]), op((a).g[2])                                               \
         }                                                                                          \
     }
 #define VX2(op, a, b)                                                                              \
     {                                                                                              \
         {                                                                                          \
-            op((a).g[0], (b).g[0]), op((a).g[1], (b).g[1])                                         \
+            op((a).g[0], (b).g[0]), op((a).g[1], (b).g[1]), op((a).g[2], (b).g[2])                 \
         }                                                                                          \
     }
 #define VX3(op, a, b, c)                                                                           \
     {                                                                                              \
         {                                                                                          \
-            op((a).g[0], (b).g[0], (c).g[0]), op((a).g[1], (b).g[1], (c).g[1])                     \
+            op((a).g[0], (b).g[0], (c).g[0]), op((a).g[1], (b).g[1], (c).g[1]),                    \
+                op((a).g[2], (b).g[2], (c).g[2])                                                   \
         }                                                                                          \
     }
 
@@ -82,12 +85,12 @@ typedef char cardan_angles_q_record_layout[(offsetof(cardan_angles_q, phi) == 0 
 AI v8u k32(uint32_t c)
 {
     const __m256i v = (__m256i)(__v8su){c, c, c, c, c, c, c, c};
-    const v8u r = {{v, v}};
+    const v8u r = {{v, v, v}};
     return r;
 }
 AI v8u zero_(void)
 {
-    const v8u r = {{_mm256_setzero_si256(), _mm256_setzero_si256()}};
+    const v8u r = {{_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()}};
     return r;
 }
 AI v8u add(v8u a, v8u b)
@@ -188,17 +191,20 @@ AI v8u le_uc(v8u a, uint32_t c)
 /* shifts: by a constant n (logical, left, floor) and by lanes n (logical, left) */
 AI v8u SRL(v8u a, int n)
 {
-    const v8u r = {{_mm256_srli_epi32(a.g[0], n), _mm256_srli_epi32(a.g[1], n)}};
+    const v8u r = {
+        {_mm256_srli_epi32(a.g[0], n), _mm256_srli_epi32(a.g[1], n), _mm256_srli_epi32(a.g[2], n)}};
     return r;
 }
 AI v8u SLL(v8u a, int n)
 {
-    const v8u r = {{_mm256_slli_epi32(a.g[0], n), _mm256_slli_epi32(a.g[1], n)}};
+    const v8u r = {
+        {_mm256_slli_epi32(a.g[0], n), _mm256_slli_epi32(a.g[1], n), _mm256_slli_epi32(a.g[2], n)}};
     return r;
 }
 AI v8u SRA(v8u a, int n)
 {
-    const v8u r = {{_mm256_srai_epi32(a.g[0], n), _mm256_srai_epi32(a.g[1], n)}};
+    const v8u r = {
+        {_mm256_srai_epi32(a.g[0], n), _mm256_srai_epi32(a.g[1], n), _mm256_srai_epi32(a.g[2], n)}};
     return r;
 }
 AI v8u SRLV(v8u a, v8u n)
@@ -235,14 +241,16 @@ AI v8u neg_if(v8u v, v8u m)
 /* the lanes of mask m as bits (lane l: bit l) */
 AI unsigned lanes_of(v8u m)
 {
-    return (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[0])) |
-           (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[1])) << GROUP;
+    return (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[0])) << (0 * GROUP) |
+           (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[1])) << (1 * GROUP) |
+           (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[2])) << (2 * GROUP);
 }
 /* floor(log2(v)) + 127 as the exponent field of (float)v (v as int32_t, rounded to nearest) */
 AI v8u float_exp(v8u v)
 {
     const v8u r = {{_mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[0])), 23),
-                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23)}};
+                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23),
+                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[2])), 23)}};
     return r;
 }
 /*
@@ -261,7 +269,7 @@ AI __m256i recip_seed_g(__m256i k)
 }
 AI v8u recip_seed(v8u k)
 {
-    const v8u r = {{recip_seed_g(k.g[0]), recip_seed_g(k.g[1])}};
+    const v8u r = {{recip_seed_g(k.g[0]), recip_seed_g(k.g[1]), recip_seed_g(k.g[2])}};
     return r;
 }
 /* tab[k] of a 33-entry table for k in 0..31 (32 is the caller's), by permutes within
@@ -285,7 +293,7 @@ AI v8u tab33(const uint32_t *tab, v8u k)
     for (int i = 0; i < 4; i++) {
         part[i] = _mm256_loadu_si256((const __m256i *)(const void *)(tab + 8 * i));
     }
-    const v8u v = {{tab33_g(part, k.g[0]), tab33_g(part, k.g[1])}};
+    const v8u v = {{tab33_g(part, k.g[0]), tab33_g(part, k.g[1]), tab33_g(part, k.g[2])}};
     return sel(eq(k, k32(32u)), k32(tab[32]), v);
 }
 
@@ -479,7 +487,7 @@ AI v8u dev_abs(v8u hq, v8u mid)
 }
 
 /*
- * rotation_deviation of the sixteen matrices (e[i]: element i of each); *bad
+ * rotation_deviation of the 24 matrices (e[i]: element i of each); *bad
  * gets the lanes with an element beyond ELEM_MAX.
  */
 AI v8u rotation_deviation(const v8u e[9], v8u *bad)
@@ -574,16 +582,15 @@ static inline __attribute__((always_inline)) void load8(const int32_t *t, __m256
     e[8] = _mm256_i32gather_epi32((const int *)(const void *)(t + 8), idx9, 4);
 }
 
-/* e[i] = entry i of the sixteen matrices at t, a group of eight each */
+/* e[i] = entry i of the 24 matrices at t, a group of eight each */
 static inline __attribute__((always_inline)) void load_block(const int32_t *t, v8u e[9])
 {
-    __m256i e0[9];
-    __m256i e1[9];
-    load8(t, e0);
-    load8(t + 9 * GROUP, e1);
-    for (int i = 0; i < 9; i++) {
-        e[i].g[0] = e0[i];
-        e[i].g[1] = e1[i];
+    for (int g = 0; g < 3; g++) {
+        __m256i eg[9];
+        load8(t + 9 * GROUP * g, eg);
+        for (int i = 0; i < 9; i++) {
+            e[i].g[g] = eg[i];
+        }
     }
 }
 
@@ -617,17 +624,18 @@ static inline __attribute__((always_inline)) void records8(__m256i a, __m256i b,
     rec[7] = _mm256_extracti128_si256(w3, 1);
 }
 
-/* (a, b, c, d) of lane l as one 128-bit record rec[l], for both groups */
+/* (a, b, c, d) of lane l as one 128-bit record rec[l], for each group */
 static inline __attribute__((always_inline)) void records(v8u a, v8u b, v8u c, v8u d,
                                                           __m128i rec[LANES])
 {
-    records8(a.g[0], b.g[0], c.g[0], d.g[0], rec);
-    records8(a.g[1], b.g[1], c.g[1], d.g[1], rec + GROUP);
+    for (int g = 0; g < 3; g++) {
+        records8(a.g[g], b.g[g], c.g[g], d.g[g], rec + GROUP * g);
+    }
 }
 
 /*
- * The sixteen matrices at t (9 entries each) for sequence si: extract_q's
- * angles into out[0..15] (and alt) in the lanes it can do; returns those
+ * The 24 matrices at t (9 entries each) for sequence si: extract_q's
+ * angles into out[0..23] (and alt) in the lanes it can do; returns those
  * lanes as bits (lane l: bit l).  The others are left to the caller.
  */
 static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles_q *out,
@@ -703,12 +711,13 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
         lock = and_(at, sel(sum, k32((uint32_t)CARDAN_LOCK_SUM), k32((uint32_t)CARDAN_LOCK_DIFF)));
     }
 #undef M
-    const unsigned done = ~lanes_of(bad) & ((1u << LANES) - 1u);
+    const unsigned done = ~lanes_of(bad) & (0xFFFFFFFFu >> (32 - LANES));
     __m128i rec[LANES];
     records(phi_o, theta, psi_o, combo, rec);
     int32_t lk[LANES];
-    _mm256_storeu_si256((__m256i *)(void *)lk, lock.g[0]);
-    _mm256_storeu_si256((__m256i *)(void *)(lk + GROUP), lock.g[1]);
+    for (int g = 0; g < 3; g++) {
+        _mm256_storeu_si256((__m256i *)(void *)(lk + GROUP * g), lock.g[g]);
+    }
     for (int l = 0; l < LANES; l++) {
         if (!(done & (1u << l))) {
             continue;
@@ -756,14 +765,14 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
         if (cnt == LANES) {
             done = block(si, ti, oi, ai);
         } else {
-            /* the last 1..15 matrices, padded to a block with identity matrices */
+            /* the last 1..23 matrices, padded to a block with identity matrices */
             int32_t tp[9 * LANES];
             cardan_angles_q op[LANES];
             cardan_angles_q ap[LANES];
             for (size_t k = 0; k < 9 * LANES; k++) {
                 tp[k] = k < 9 * cnt ? ti[k] : (k % 9 % 4 == 0 ? CARDAN_Q30_ONE : 0);
             }
-            done = block(si, tp, op, ai != NULL ? ap : NULL) & ((1u << cnt) - 1u);
+            done = block(si, tp, op, ai != NULL ? ap : NULL) & (0xFFFFFFFFu >> (32 - cnt));
             for (size_t l = 0; l < cnt; l++) {
                 if (done & (1u << l)) {
                     oi[l] = op[l];

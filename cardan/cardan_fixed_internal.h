@@ -101,7 +101,7 @@ cardan_status cardan_angles_from_matrices_q30_loop(cardan_seq seq, size_t n, con
                                                    cardan_status *st);
 
 /*
- * cardan_angles_from_matrices_q30 in sixteen AVX2 lanes (cardan_fixed_avx2.c,
+ * cardan_angles_from_matrices_q30 in 24 AVX2 lanes (cardan_fixed_avx2.c,
  * x86-64): the same arguments (checked by the caller) and results bit for bit;
  * the matrices its lanes leave (not a rotation to DEV_SKIP as it is, or an
  * atan2 vector on an octant edge) go to cardan_angles_from_matrix_q30.  With

@@ -7,7 +7,7 @@
 # $^ picks them up).
 FIXED_SRCS := cardan/cardan_fixed.c cardan/cardan_fixed_host.c
 FIXED_HDRS := cardan/cardan_fixed.h cardan/cardan_fixed_host.h
-# x86-64: sixteen AVX2 lanes (two registers) for cardan_angles_from_matrices_q30, chosen at run
+# x86-64: 24 AVX2 lanes (three registers) for cardan_angles_from_matrices_q30, chosen at run
 # time (CARDAN_X86_64 from cardan.mk).
 ifneq ($(CARDAN_X86_64),)
 FIXED_SRCS += cardan/cardan_fixed_avx2.c

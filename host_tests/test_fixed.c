@@ -2233,7 +2233,7 @@ MANY_CHECK(many_check_q_avx2, int32_t, cardan_angles_q, cardan_angles_from_matri
 
 /*
  * cardan_angles_from_matrices_q30 (and its loop and, on CPUs with AVX2, its
- * sixteen lanes) against cardan_angles_from_matrix_q30 on the mixed set, bit
+ * 24 lanes) against cardan_angles_from_matrix_q30 on the mixed set, bit
  * for bit and status for status, for all 12 sequences; its argument errors.
  */
 static void test_matrices_same_bits(void)
