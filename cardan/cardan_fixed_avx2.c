@@ -22,7 +22,7 @@
  * The octant edges are those of phi's vector and, near the lock, of the
  * combination's pair (theta's and psi's atan2 have none).
  *
- * A block is three groups of eight lanes worked side by side (see v8u).  The
+ * A block is three groups of eight lanes worked side by side (see vx).  The
  * last 1..23 matrices of a call are padded to a block with identity
  * matrices, whose lanes are computed and dropped.
  */
@@ -45,7 +45,7 @@
  */
 typedef struct {
     __m256i g[3];
-} v8u;
+} vx;
 
 #define GROUP 8           /* lanes per AVX2 register */
 #define LANES (3 * GROUP) /* matrices per block */
@@ -82,175 +82,175 @@ typedef char cardan_angles_q_record_layout[(offsetof(cardan_angles_q, phi) == 0 
                                                : -1];
 
 /* c in every lane (a vector literal: no conversion of c to int) */
-AI v8u k32(uint32_t c)
+AI vx k32(uint32_t c)
 {
     const __m256i v = (__m256i)(__v8su){c, c, c, c, c, c, c, c};
-    const v8u r = {{v, v, v}};
+    const vx r = {{v, v, v}};
     return r;
 }
-AI v8u zero_(void)
+AI vx zero_(void)
 {
-    const v8u r = {{_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()}};
+    const vx r = {{_mm256_setzero_si256(), _mm256_setzero_si256(), _mm256_setzero_si256()}};
     return r;
 }
-AI v8u add(v8u a, v8u b)
+AI vx add(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_add_epi32, a, b);
+    const vx r = VX2(_mm256_add_epi32, a, b);
     return r;
 }
-AI v8u sub(v8u a, v8u b)
+AI vx sub(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_sub_epi32, a, b);
+    const vx r = VX2(_mm256_sub_epi32, a, b);
     return r;
 }
 /* a b modulo 2^32 (the low half of the product, of signed or unsigned lanes alike) */
-AI v8u mul(v8u a, v8u b)
+AI vx mul(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_mullo_epi32, a, b);
+    const vx r = VX2(_mm256_mullo_epi32, a, b);
     return r;
 }
-AI v8u and_(v8u a, v8u b)
+AI vx and_(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_and_si256, a, b);
+    const vx r = VX2(_mm256_and_si256, a, b);
     return r;
 }
-AI v8u or_(v8u a, v8u b)
+AI vx or_(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_or_si256, a, b);
+    const vx r = VX2(_mm256_or_si256, a, b);
     return r;
 }
 /* ~a & b */
-AI v8u andnot_(v8u a, v8u b)
+AI vx andnot_(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_andnot_si256, a, b);
+    const vx r = VX2(_mm256_andnot_si256, a, b);
     return r;
 }
-AI v8u xor_(v8u a, v8u b)
+AI vx xor_(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_xor_si256, a, b);
+    const vx r = VX2(_mm256_xor_si256, a, b);
     return r;
 }
 /* ~a */
-AI v8u not_(v8u a)
+AI vx not_(vx a)
 {
     return xor_(a, k32(0xFFFFFFFFu));
 }
 /* m ? a : b, lane by lane (m all ones or all zeros) */
-AI v8u sel(v8u m, v8u a, v8u b)
+AI vx sel(vx m, vx a, vx b)
 {
-    const v8u r = VX3(_mm256_blendv_epi8, b, a, m);
+    const vx r = VX3(_mm256_blendv_epi8, b, a, m);
     return r;
 }
 /* signed a > b, a < b, a == b */
-AI v8u gt(v8u a, v8u b)
+AI vx gt(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_cmpgt_epi32, a, b);
+    const vx r = VX2(_mm256_cmpgt_epi32, a, b);
     return r;
 }
-AI v8u lt(v8u a, v8u b)
+AI vx lt(vx a, vx b)
 {
     return gt(b, a);
 }
-AI v8u eq(v8u a, v8u b)
+AI vx eq(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_cmpeq_epi32, a, b);
+    const vx r = VX2(_mm256_cmpeq_epi32, a, b);
     return r;
 }
 /* unsigned and signed minimum and maximum */
-AI v8u min_u(v8u a, v8u b)
+AI vx min_u(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_min_epu32, a, b);
+    const vx r = VX2(_mm256_min_epu32, a, b);
     return r;
 }
-AI v8u max_u(v8u a, v8u b)
+AI vx max_u(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_max_epu32, a, b);
+    const vx r = VX2(_mm256_max_epu32, a, b);
     return r;
 }
-AI v8u min_s(v8u a, v8u b)
+AI vx min_s(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_min_epi32, a, b);
+    const vx r = VX2(_mm256_min_epi32, a, b);
     return r;
 }
-AI v8u max_s(v8u a, v8u b)
+AI vx max_s(vx a, vx b)
 {
-    const v8u r = VX2(_mm256_max_epi32, a, b);
+    const vx r = VX2(_mm256_max_epi32, a, b);
     return r;
 }
 /* unsigned a > b */
-AI v8u gt_u(v8u a, v8u b)
+AI vx gt_u(vx a, vx b)
 {
-    const v8u s = k32(0x80000000u);
+    const vx s = k32(0x80000000u);
     return gt(xor_(a, s), xor_(b, s));
 }
 /* unsigned a <= c (c a constant) */
-AI v8u le_uc(v8u a, uint32_t c)
+AI vx le_uc(vx a, uint32_t c)
 {
     return eq(min_u(a, k32(c)), a);
 }
 /* shifts: by a constant n (logical, left, floor) and by lanes n (logical, left) */
-AI v8u SRL(v8u a, int n)
+AI vx SRL(vx a, int n)
 {
-    const v8u r = {
+    const vx r = {
         {_mm256_srli_epi32(a.g[0], n), _mm256_srli_epi32(a.g[1], n), _mm256_srli_epi32(a.g[2], n)}};
     return r;
 }
-AI v8u SLL(v8u a, int n)
+AI vx SLL(vx a, int n)
 {
-    const v8u r = {
+    const vx r = {
         {_mm256_slli_epi32(a.g[0], n), _mm256_slli_epi32(a.g[1], n), _mm256_slli_epi32(a.g[2], n)}};
     return r;
 }
-AI v8u SRA(v8u a, int n)
+AI vx SRA(vx a, int n)
 {
-    const v8u r = {
+    const vx r = {
         {_mm256_srai_epi32(a.g[0], n), _mm256_srai_epi32(a.g[1], n), _mm256_srai_epi32(a.g[2], n)}};
     return r;
 }
-AI v8u SRLV(v8u a, v8u n)
+AI vx SRLV(vx a, vx n)
 {
-    const v8u r = VX2(_mm256_srlv_epi32, a, n);
+    const vx r = VX2(_mm256_srlv_epi32, a, n);
     return r;
 }
-AI v8u SLLV(v8u a, v8u n)
+AI vx SLLV(vx a, vx n)
 {
-    const v8u r = VX2(_mm256_sllv_epi32, a, n);
+    const vx r = VX2(_mm256_sllv_epi32, a, n);
     return r;
 }
 /* min(a >> n, c) for the shift counts of the normalisations (0..c) */
-AI v8u shr_min(v8u a, int n, uint32_t c)
+AI vx shr_min(vx a, int n, uint32_t c)
 {
     return min_u(SRL(a, n), k32(c));
 }
 /* 1 in the lanes of mask m, else 0 */
-AI v8u one_if(v8u m)
+AI vx one_if(vx m)
 {
     return SRL(m, 31);
 }
 /* |v| as uint32_t (abs32u: 2^31 for INT32_MIN) */
-AI v8u abs_u(v8u v)
+AI vx abs_u(vx v)
 {
-    const v8u r = VX1(_mm256_abs_epi32, v);
+    const vx r = VX1(_mm256_abs_epi32, v);
     return r;
 }
 /* -v (modulo 2^32) in the lanes of m (neg_if) */
-AI v8u neg_if(v8u v, v8u m)
+AI vx neg_if(vx v, vx m)
 {
     return sub(xor_(v, m), m);
 }
 /* the lanes of mask m as bits (lane l: bit l) */
-AI unsigned lanes_of(v8u m)
+AI unsigned lanes_of(vx m)
 {
     return (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[0])) << (0 * GROUP) |
            (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[1])) << (1 * GROUP) |
            (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(m.g[2])) << (2 * GROUP);
 }
 /* floor(log2(v)) + 127 as the exponent field of (float)v (v as int32_t, rounded to nearest) */
-AI v8u float_exp(v8u v)
+AI vx float_exp(vx v)
 {
-    const v8u r = {{_mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[0])), 23),
-                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23),
-                    _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[2])), 23)}};
+    const vx r = {{_mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[0])), 23),
+                   _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[1])), 23),
+                   _mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(v.g[2])), 23)}};
     return r;
 }
 /*
@@ -267,9 +267,9 @@ AI __m256i recip_seed_g(__m256i k)
                                    _mm256_add_ps(_mm256_cvtepi32_ps(k), _mm256_set1_ps(256.5f)));
     return _mm256_cvtps_epi32(q);
 }
-AI v8u recip_seed(v8u k)
+AI vx recip_seed(vx k)
 {
-    const v8u r = {{recip_seed_g(k.g[0]), recip_seed_g(k.g[1]), recip_seed_g(k.g[2])}};
+    const vx r = {{recip_seed_g(k.g[0]), recip_seed_g(k.g[1]), recip_seed_g(k.g[2])}};
     return r;
 }
 /* tab[k] of a 33-entry table for k in 0..31 (32 is the caller's), by permutes within
@@ -287,54 +287,54 @@ AI __m256i tab33_g(const __m256i part[4], __m256i k)
     return _mm256_castps_si256(_mm256_blendv_ps(lo, hi, b4));
 }
 /* tab[k] of a 33-entry table for k in 0..32 */
-AI v8u tab33(const uint32_t *tab, v8u k)
+AI vx tab33(const uint32_t *tab, vx k)
 {
     __m256i part[4];
     for (int i = 0; i < 4; i++) {
         part[i] = _mm256_loadu_si256((const __m256i *)(const void *)(tab + 8 * i));
     }
-    const v8u v = {{tab33_g(part, k.g[0]), tab33_g(part, k.g[1]), tab33_g(part, k.g[2])}};
+    const vx v = {{tab33_g(part, k.g[0]), tab33_g(part, k.g[1]), tab33_g(part, k.g[2])}};
     return sel(eq(k, k32(32u)), k32(tab[32]), v);
 }
 
 /* table_k: k = round(32 num / den) from the reciprocal table, at most 32 */
-AI v8u table_k(v8u num, v8u den)
+AI vx table_k(vx num, vx den)
 {
-    const v8u r = recip_seed(and_(SRL(den, 21), k32(0xFFu)));
-    const v8u k = SRL(add(SRL(mul(SRL(num, 14), r), 25), k32(1u)), 1);
+    const vx r = recip_seed(and_(SRL(den, 21), k32(0xFFu)));
+    const vx k = SRL(add(SRL(mul(SRL(num, 14), r), 25), k32(1u)), 1);
     return min_u(k, k32(32u));
 }
 
 /* recip_turn: 1/X in turn units for X in [2^30, 2^31) */
-AI v8u recip_turn(v8u xn)
+AI vx recip_turn(vx xn)
 {
-    const v8u r16 = recip_seed(and_(SRL(xn, 22), k32(0xFFu)));
-    const v8u e1 = sub(k32(0x40000000u), mul(SRL(xn, 16), r16));
-    const v8u e8 = sub(SLL(e1, 8), SRL(mul(and_(xn, k32(0xFFFFu)), r16), 8));
-    const v8u f0 = SRA(e8, 14);
-    const v8u f = add(f0, SRL(mul(f0, f0), 24));
-    const v8u rc0 =
+    const vx r16 = recip_seed(and_(SRL(xn, 22), k32(0xFFu)));
+    const vx e1 = sub(k32(0x40000000u), mul(SRL(xn, 16), r16));
+    const vx e8 = sub(SLL(e1, 8), SRL(mul(and_(xn, k32(0xFFFFu)), r16), 8));
+    const vx f0 = SRA(e8, 14);
+    const vx f = add(f0, SRL(mul(f0, f0), 24));
+    const vx rc0 =
         SRL(add(add(mul(r16, k32(41721u)), SRL(mul(r16, k32(33646u)), 16)), k32(0x80u)), 8);
     return add(rc0, SRA(add(mul(SRA(rc0, 8), f), k32(0x8000u)), 16));
 }
 
 /* cube_term: q^3 c / 2^62 in 2^-34 turn */
-AI v8u cube_term(v8u q, uint32_t c)
+AI vx cube_term(vx q, uint32_t c)
 {
-    const v8u qs = SRL(q, 10);
-    const v8u u = SRL(mul(qs, qs), 16);
+    const vx qs = SRL(q, 10);
+    const vx u = SRL(mul(qs, qs), 16);
     return SRL(mul(SRL(mul(qs, u), 14), k32(c)), 16);
 }
 
 /* octant_bam: atan(k / 32) + -res rounded to BAM32, at most 2^29 (yneg: y < 0) */
-AI v8u octant_bam(v8u k, v8u res, v8u yneg)
+AI vx octant_bam(vx k, vx res, vx yneg)
 {
-    const v8u z = add(tab33(atan_tab, k), neg_if(res, yneg));
+    const vx z = add(tab33(atan_tab, k), neg_if(res, yneg));
     return min_u(SRL(add(z, k32(2u)), 2), k32(0x20000000u));
 }
 
 /* octant_out: pi/2 - a if swapped, then pi - a if x < 0, then -a if y < 0 */
-AI v8u octant_out(v8u a, v8u sw, v8u xneg, v8u yneg)
+AI vx octant_out(vx a, vx sw, vx xneg, vx yneg)
 {
     a = add(sub(xor_(a, sw), sw), and_(k32(0x40000000u), sw));
     a = add(sub(xor_(a, xneg), xneg), and_(k32(0x80000000u), xneg));
@@ -342,7 +342,7 @@ AI v8u octant_out(v8u a, v8u sw, v8u xneg, v8u yneg)
 }
 
 /* y = 32 num - k den (exact modulo 2^32) */
-AI v8u pseudo_y(v8u num, v8u den, v8u k)
+AI vx pseudo_y(vx num, vx den, vx k)
 {
     return sub(SLL(num, 5), mul(k, den));
 }
@@ -355,60 +355,60 @@ AI v8u pseudo_y(v8u num, v8u den, v8u k)
  * vector, or num = den) and, with mag, those whose length would not fit 32
  * bits before its final shift (never for the rows of a rotation).
  */
-AI v8u atan2_oct(v8u ay, v8u ax, v8u yneg, v8u xneg, v8u *mag, v8u *bad)
+AI vx atan2_oct(vx ay, vx ax, vx yneg, vx xneg, vx *mag, vx *bad)
 {
-    v8u num = min_u(ay, ax);
-    v8u den = max_u(ay, ax);
-    const v8u sw = not_(eq(den, ax)); /* ay > ax */
-    const v8u zero = zero_();
+    vx num = min_u(ay, ax);
+    vx den = max_u(ay, ax);
+    const vx sw = not_(eq(den, ax)); /* ay > ax */
+    const vx zero = zero_();
     *bad = or_(*bad, or_(eq(num, zero), eq(num, den)));
     /* e = floor(log2(den)): the exponent of (float)den (den < 2^31), at most 30, less one
      * where the conversion rounded up to the next power of two; 31 for den >= 2^31 */
-    const v8u big = lt(den, zero);
-    v8u e = sub(float_exp(den), k32(127u));
+    const vx big = lt(den, zero);
+    vx e = sub(float_exp(den), k32(127u));
     e = min_s(e, k32(30u));                /* den below 2^31 rounded up to 2^31 */
     e = add(e, gt(SLLV(k32(1u), e), den)); /* mask -1 where 2^e > den (both below 2^31) */
     e = sel(big, k32(31u), e);
     /* lz = 31 - e: up = lz - 2 if positive, down = 2 - lz if positive */
-    const v8u up = max_s(sub(k32(29u), e), zero);
-    const v8u down = max_s(sub(e, k32(29u)), zero);
+    const vx up = max_s(sub(k32(29u), e), zero);
+    const vx down = max_s(sub(e, k32(29u)), zero);
     den = SRLV(SLLV(den, up), down);
     num = SRLV(SLLV(num, up), down);
-    const v8u k = table_k(num, den);
-    const v8u y = pseudo_y(num, den, k);
-    const v8u x = add(add(den, mul(k, SRL(num, 5))), SRL(mul(k, and_(num, k32(31u))), 5));
-    const v8u xs = one_if(lt(x, k32(0x40000000u)));
-    const v8u xn = SLLV(x, xs);
-    const v8u rc = recip_turn(xn);
-    const v8u ya = abs_u(y);
-    const v8u yh = SRL(ya, 16);
-    const v8u yl = and_(ya, k32(0xFFFFu));
-    const v8u rh = SRL(rc, 12);
-    const v8u rl = and_(rc, k32(0xFFFu));
-    const v8u qsh = sub(k32(15u), xs);
-    const v8u qa = add(
+    const vx k = table_k(num, den);
+    const vx y = pseudo_y(num, den, k);
+    const vx x = add(add(den, mul(k, SRL(num, 5))), SRL(mul(k, and_(num, k32(31u))), 5));
+    const vx xs = one_if(lt(x, k32(0x40000000u)));
+    const vx xn = SLLV(x, xs);
+    const vx rc = recip_turn(xn);
+    const vx ya = abs_u(y);
+    const vx yh = SRL(ya, 16);
+    const vx yl = and_(ya, k32(0xFFFFu));
+    const vx rh = SRL(rc, 12);
+    const vx rl = and_(rc, k32(0xFFFu));
+    const vx qsh = sub(k32(15u), xs);
+    const vx qa = add(
         SLLV(mul(yh, rh), add(k32(1u), xs)),
         SRLV(add(add(SLL(mul(yh, rl), 4), mul(yl, rh)), SLLV(k32(1u), sub(qsh, k32(1u)))), qsh));
-    const v8u a = octant_bam(k, sub(qa, cube_term(qa, 3369u)), lt(y, zero));
+    const vx a = octant_bam(k, sub(qa, cube_term(qa, 3369u)), lt(y, zero));
     if (mag != NULL) {
         /* the length, as atan_octant */
-        const v8u qs = SRL(qa, 10);
-        const v8u u = SRL(mul(qs, qs), 16);
-        const v8u g = tab33(inv_len_tab, k);
-        const v8u gh = SRL(g, 16);
-        const v8u gl = and_(g, k32(0xFFFFu));
-        const v8u wh = SRL(xn, 16);
-        const v8u wl = and_(xn, k32(0xFFFFu));
-        const v8u mid = add(add(SRL(mul(wh, gl), 1), SRL(mul(wl, gh), 1)), SRL(mul(wl, gl), 17));
-        const v8u m0 = add(SLL(mul(wh, gh), 1), SRL(add(mid, k32(0x2000u)), 14));
-        const v8u m = add(m0, SRL(mul(SRL(mul(SRL(m0, 16), u), 12), k32(5053u)), 12));
+        const vx qs = SRL(qa, 10);
+        const vx u = SRL(mul(qs, qs), 16);
+        const vx g = tab33(inv_len_tab, k);
+        const vx gh = SRL(g, 16);
+        const vx gl = and_(g, k32(0xFFFFu));
+        const vx wh = SRL(xn, 16);
+        const vx wl = and_(xn, k32(0xFFFFu));
+        const vx mid = add(add(SRL(mul(wh, gl), 1), SRL(mul(wl, gh), 1)), SRL(mul(wl, gl), 17));
+        const vx m0 = add(SLL(mul(wh, gh), 1), SRL(add(mid, k32(0x2000u)), 14));
+        const vx m = add(m0, SRL(mul(SRL(mul(SRL(m0, 16), u), 12), k32(5053u)), 12));
         /* (((m << down) << 1) + 2^rs) >> (rs + 1), rs = up + xs, in 32 bits: down is 0
          * or (with up = 0) 1; m << down and the rounding addition must not wrap.  For the
          * rows of a matrix that passed the deviation test these never fire (the row's length
          * is near 2^30); they keep a lane from giving a wrong length if that ever changes */
-        const v8u rs = add(up, xs);
-        const v8u t1 = SLLV(m, down);
-        const v8u sum = add(t1, SRL(SLLV(k32(1u), rs), 1));
+        const vx rs = add(up, xs);
+        const vx t1 = SLLV(m, down);
+        const vx sum = add(t1, SRL(SLLV(k32(1u), rs), 1));
         *bad = or_(*bad, or_(gt(down, k32(1u)), and_(gt(down, zero), lt(m, zero))));
         *bad = or_(*bad, gt_u(t1, sum));
         *mag = SRLV(sum, rs);
@@ -417,71 +417,71 @@ AI v8u atan2_oct(v8u ay, v8u ax, v8u yneg, v8u xneg, v8u *mag, v8u *bad)
 }
 
 /* atan2_unit: a vector of length 2^30 (a row of the prepared matrix) */
-AI v8u atan2_unit(v8u ay, v8u ax, v8u yneg, v8u xneg)
+AI vx atan2_unit(vx ay, vx ax, vx yneg, vx xneg)
 {
-    v8u num = min_u(ay, ax);
-    v8u den = max_u(ay, ax);
-    const v8u sw = not_(eq(den, ax));   /* ay > ax */
-    const v8u d = shr_min(den, 30, 1u); /* den >= 2^30 */
+    vx num = min_u(ay, ax);
+    vx den = max_u(ay, ax);
+    const vx sw = not_(eq(den, ax));   /* ay > ax */
+    const vx d = shr_min(den, 30, 1u); /* den >= 2^30 */
     den = SRLV(den, d);
     num = SRLV(num, d);
-    const v8u k = table_k(num, den);
-    const v8u y = pseudo_y(num, den, k);
-    const v8u ya = abs_u(y);
-    const v8u g = tab33(sin_turn_tab, k);
-    const v8u gh = SRL(g, 16);
-    const v8u gl = and_(g, k32(0xFFFFu));
-    const v8u yh = SRL(ya, 16);
-    const v8u yl = and_(ya, k32(0xFFFFu));
-    const v8u t2 = add(mul(yh, gl), mul(yl, gh));
-    const v8u sa = SLLV(add(SRL(mul(yh, gh), 3), SRL(add(t2, k32(1u << 18)), 19)), d);
-    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
+    const vx k = table_k(num, den);
+    const vx y = pseudo_y(num, den, k);
+    const vx ya = abs_u(y);
+    const vx g = tab33(sin_turn_tab, k);
+    const vx gh = SRL(g, 16);
+    const vx gl = and_(g, k32(0xFFFFu));
+    const vx yh = SRL(ya, 16);
+    const vx yl = and_(ya, k32(0xFFFFu));
+    const vx t2 = add(mul(yh, gl), mul(yl, gh));
+    const vx sa = SLLV(add(SRL(mul(yh, gh), 3), SRL(add(t2, k32(1u << 18)), 19)), d);
+    const vx a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
     return octant_out(a, sw, xneg, yneg);
 }
 
 /* len_recip: recip_turn of L in [2^28, 2^31) and its shift ls */
-AI v8u len_recip(v8u len, v8u *ls)
+AI vx len_recip(vx len, vx *ls)
 {
     /* 2 below 2^29, 1 below 2^30, else 0 */
-    const v8u sh = sub(k32(2u), shr_min(len, 29, 2u));
+    const vx sh = sub(k32(2u), shr_min(len, 29, 2u));
     *ls = sh;
     return recip_turn(SLLV(len, sh));
 }
 
 /* atan2_len: a vector of known length (rc, ls from len_recip) */
-AI v8u atan2_len(v8u ay, v8u ax, v8u yneg, v8u xneg, v8u ls, v8u rc)
+AI vx atan2_len(vx ay, vx ax, vx yneg, vx xneg, vx ls, vx rc)
 {
-    v8u num = min_u(ay, ax);
-    v8u den = max_u(ay, ax);
-    const v8u sw = not_(eq(den, ax)); /* ay > ax */
+    vx num = min_u(ay, ax);
+    vx den = max_u(ay, ax);
+    const vx sw = not_(eq(den, ax)); /* ay > ax */
     /* den >= 2^30: halved (f + 1); below 2^28: times 4 (f - 2); below 2^29: doubled (f - 1) */
-    const v8u right = shr_min(den, 30, 1u);
-    const v8u left = sub(k32(2u), shr_min(den, 28, 2u));
+    const vx right = shr_min(den, 30, 1u);
+    const vx left = sub(k32(2u), shr_min(den, 28, 2u));
     den = SLLV(SRLV(den, right), left);
     num = SLLV(SRLV(num, right), left);
-    const v8u f = sub(add(add(ls, k32(2u)), right), left);
-    const v8u k = table_k(num, den);
-    const v8u y = pseudo_y(num, den, k);
-    const v8u ya = abs_u(y);
-    const v8u g = tab33(inv_len_tab, k);
-    const v8u gh = SRL(g, 16);
-    const v8u gl = and_(g, k32(0xFFFFu));
-    const v8u yh = SRL(ya, 16);
-    const v8u yl = and_(ya, k32(0xFFFFu));
-    const v8u p = add(mul(yh, gh), SRL(add(mul(yh, gl), mul(yl, gh)), 16));
-    const v8u ph = SRL(p, 16);
-    const v8u pl = and_(p, k32(0xFFFFu));
-    const v8u rh = SRL(rc, 12);
-    const v8u rl = and_(rc, k32(0xFFFu));
-    const v8u msh = sub(k32(16u), f);
-    const v8u mid = add(add(SLL(mul(ph, rl), 4), mul(pl, rh)), SLLV(k32(1u), sub(msh, k32(1u))));
-    const v8u sa = add(SLLV(mul(ph, rh), f), SRLV(mid, msh));
-    const v8u a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
+    const vx f = sub(add(add(ls, k32(2u)), right), left);
+    const vx k = table_k(num, den);
+    const vx y = pseudo_y(num, den, k);
+    const vx ya = abs_u(y);
+    const vx g = tab33(inv_len_tab, k);
+    const vx gh = SRL(g, 16);
+    const vx gl = and_(g, k32(0xFFFFu));
+    const vx yh = SRL(ya, 16);
+    const vx yl = and_(ya, k32(0xFFFFu));
+    const vx p = add(mul(yh, gh), SRL(add(mul(yh, gl), mul(yl, gh)), 16));
+    const vx ph = SRL(p, 16);
+    const vx pl = and_(p, k32(0xFFFFu));
+    const vx rh = SRL(rc, 12);
+    const vx rl = and_(rc, k32(0xFFFu));
+    const vx msh = sub(k32(16u), f);
+    const vx mid = add(add(SLL(mul(ph, rl), 4), mul(pl, rh)), SLLV(k32(1u), sub(msh, k32(1u))));
+    const vx sa = add(SLLV(mul(ph, rh), f), SRLV(mid, msh));
+    const vx a = octant_bam(k, add(sa, cube_term(sa, 1684u)), lt(y, zero_()));
     return octant_out(a, sw, xneg, yneg);
 }
 
 /* |hq + floor(mid / 2^14)| (dev_abs) */
-AI v8u dev_abs(v8u hq, v8u mid)
+AI vx dev_abs(vx hq, vx mid)
 {
     return abs_u(add(hq, SRA(mid, 14)));
 }
@@ -490,13 +490,13 @@ AI v8u dev_abs(v8u hq, v8u mid)
  * rotation_deviation of the 24 matrices (e[i]: element i of each); *bad
  * gets the lanes with an element beyond ELEM_MAX.
  */
-AI v8u rotation_deviation(const v8u e[9], v8u *bad)
+AI vx rotation_deviation(const vx e[9], vx *bad)
 {
-    v8u a[9];
-    v8u h[9];
+    vx a[9];
+    vx h[9];
     /* |t| <= ELEM_MAX for all nine (|INT32_MIN| = 2^31 as unsigned) */
 #define UMAX(i, j) max_u(abs_u(e[i]), abs_u(e[j]))
-    const v8u mx =
+    const vx mx =
         max_u(max_u(max_u(UMAX(0, 1), UMAX(2, 3)), max_u(UMAX(4, 5), UMAX(6, 7))), abs_u(e[8]));
 #undef UMAX
     *bad = or_(*bad, not_(le_uc(mx, (uint32_t)ELEM_MAX)));
@@ -518,8 +518,8 @@ AI v8u rotation_deviation(const v8u e[9], v8u *bad)
 #undef SPLIT
 #define PR(i, j)  mul(a[i], a[j])
 #define MID(i, j) add(mul(a[i], h[j]), mul(h[i], a[j]))
-    const v8u one = k32(1u << 30);
-    v8u m;
+    const vx one = k32(1u << 30);
+    vx m;
     m = dev_abs(sub(add(add(PR(0, 0), PR(1, 1)), PR(2, 2)), one),
                 SLL(add(add(mul(a[0], h[0]), mul(a[1], h[1])), mul(a[2], h[2])), 1));
     m = max_u(m, dev_abs(sub(add(add(PR(3, 3), PR(4, 4)), PR(5, 5)), one),
@@ -583,7 +583,7 @@ static inline __attribute__((always_inline)) void load8(const int32_t *t, __m256
 }
 
 /* e[i] = entry i of the 24 matrices at t, a group of eight each */
-static inline __attribute__((always_inline)) void load_block(const int32_t *t, v8u e[9])
+static inline __attribute__((always_inline)) void load_block(const int32_t *t, vx e[9])
 {
     for (int g = 0; g < 3; g++) {
         __m256i eg[9];
@@ -595,9 +595,9 @@ static inline __attribute__((always_inline)) void load_block(const int32_t *t, v
 }
 
 /* abs_sum: |u + v| (the sum modulo 2^32) and, in *neg, the lanes where u + v < 0 */
-AI v8u abs_sum(v8u u, v8u v, v8u *neg)
+AI vx abs_sum(vx u, vx v, vx *neg)
 {
-    const v8u w = add(u, v);
+    const vx w = add(u, v);
     *neg = lt(add(add(SRA(u, 1), SRA(v, 1)), and_(and_(u, v), k32(1u))), zero_());
     return neg_if(w, *neg);
 }
@@ -625,7 +625,7 @@ static inline __attribute__((always_inline)) void records8(__m256i a, __m256i b,
 }
 
 /* (a, b, c, d) of lane l as one 128-bit record rec[l], for each group */
-static inline __attribute__((always_inline)) void records(v8u a, v8u b, v8u c, v8u d,
+static inline __attribute__((always_inline)) void records(vx a, vx b, vx c, vx d,
                                                           __m128i rec[LANES])
 {
     for (int g = 0; g < 3; g++) {
@@ -641,26 +641,26 @@ static inline __attribute__((always_inline)) void records(v8u a, v8u b, v8u c, v
 static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles_q *out,
                       cardan_angles_q *alt)
 {
-    v8u e[9];
+    vx e[9];
     load_block(t, e);
-    const v8u zero = zero_();
-    v8u bad = zero;
-    const v8u dev = rotation_deviation(e, &bad);
+    const vx zero = zero_();
+    vx bad = zero;
+    const vx dev = rotation_deviation(e, &bad);
     bad = or_(bad, not_(le_uc(dev, DEV_SKIP)));
 #define M(r, c) e[si->idx[3 * (r) + (c)]]
     const int odd = si->parity < 0;
     const int euler = si->euler != 0;
     /* Cardanian: s, a, b = t31, t32, t33 (base entries (2, 0..2)); Eulerian: c, a, b = t11,
      * t12, t13 */
-    const v8u s = M(euler ? 0 : 2, 0);
-    const v8u a = M(euler ? 0 : 2, 1);
-    const v8u b = M(euler ? 0 : 2, 2);
+    const vx s = M(euler ? 0 : 2, 0);
+    const vx a = M(euler ? 0 : 2, 1);
+    const vx b = M(euler ? 0 : 2, 2);
     /* sigma > 0: the nearest lock's combination is the sum */
-    const v8u sum =
+    const vx sum =
         euler ? or_(gt(s, zero), eq(s, zero)) : (odd ? or_(gt(s, zero), eq(s, zero)) : gt(s, zero));
-    v8u small;
-    v8u phi;
-    v8u theta;
+    vx small;
+    vx phi;
+    vx theta;
     if (!euler) {
         phi = atan2_oct(abs_u(a), abs_u(b), odd ? lt(a, zero) : gt(a, zero), lt(b, zero), &small,
                         &bad);
@@ -670,43 +670,43 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
                         &bad);
         theta = atan2_unit(small, abs_u(s), zero, lt(s, zero));
     }
-    const v8u fast = le_uc(abs_u(s), FAST_MAX);
+    const vx fast = le_uc(abs_u(s), FAST_MAX);
     /* far from the lock: psi from its vector (t21, t11) or (t21, t31), of length small */
-    const v8u py = M(1, 0);
-    const v8u px = euler ? M(2, 0) : M(0, 0);
-    v8u ls;
-    const v8u rc = len_recip(small, &ls);
-    const v8u pyneg = euler ? lt(py, zero) : (odd ? lt(py, zero) : gt(py, zero));
-    const v8u pxneg = euler ? (odd ? gt(px, zero) : lt(px, zero)) : lt(px, zero);
-    const v8u psi_far = atan2_len(abs_u(py), abs_u(px), pyneg, pxneg, ls, rc);
-    v8u combo = sel(sum, add(phi, psi_far), sub(phi, psi_far));
-    v8u phi_o = phi;
-    v8u psi_o = psi_far;
-    v8u lock = zero;
+    const vx py = M(1, 0);
+    const vx px = euler ? M(2, 0) : M(0, 0);
+    vx ls;
+    const vx rc = len_recip(small, &ls);
+    const vx pyneg = euler ? lt(py, zero) : (odd ? lt(py, zero) : gt(py, zero));
+    const vx pxneg = euler ? (odd ? gt(px, zero) : lt(px, zero)) : lt(px, zero);
+    const vx psi_far = atan2_len(abs_u(py), abs_u(px), pyneg, pxneg, ls, rc);
+    vx combo = sel(sum, add(phi, psi_far), sub(phi, psi_far));
+    vx phi_o = phi;
+    vx psi_o = psi_far;
+    vx lock = zero;
     if (lanes_of(not_(or_(fast, bad))) != 0u) {
         /* near the lock (in some lane): the combination from its well-conditioned pair,
          * Cardanian (t12 + sigma t01, t11 - sigma t02), Eulerian (t12 - sigma t21, t11 +
          * sigma t22) */
-        const v8u m1 = euler ? M(2, 1) : M(0, 1);
-        const v8u m2 = euler ? M(2, 2) : M(0, 2);
-        const v8u neg1 = euler ? sum : not_(sum); /* the lanes of -m1 */
-        const v8u neg2 = euler ? not_(sum) : sum; /* the lanes of -m2 */
-        v8u sy;
-        v8u sx;
-        const v8u cy = abs_sum(M(1, 2), neg_if(m1, neg1), &sy);
-        const v8u cx = abs_sum(M(1, 1), neg_if(m2, neg2), &sx);
+        const vx m1 = euler ? M(2, 1) : M(0, 1);
+        const vx m2 = euler ? M(2, 2) : M(0, 2);
+        const vx neg1 = euler ? sum : not_(sum); /* the lanes of -m1 */
+        const vx neg2 = euler ? not_(sum) : sum; /* the lanes of -m2 */
+        vx sy;
+        vx sx;
+        const vx cy = abs_sum(M(1, 2), neg_if(m1, neg1), &sy);
+        const vx cx = abs_sum(M(1, 1), neg_if(m2, neg2), &sx);
         if (odd) {
             /* extract_q flips only for cy != 0; cy = 0 is num = 0 below, an octant edge that
              * the single call takes, so the flip needs no such test here */
             sy = not_(sy);
         }
-        v8u edge = zero;
-        const v8u cmb = atan2_oct(cy, cx, sy, sx, NULL, &edge);
+        vx edge = zero;
+        const vx cmb = atan2_oct(cy, cx, sy, sx, NULL, &edge);
         bad = or_(bad, andnot_(fast, edge));
-        const v8u at = andnot_(fast, le_uc(small, (uint32_t)CARDAN_LOCK_THRESHOLD_Q));
+        const vx at = andnot_(fast, le_uc(small, (uint32_t)CARDAN_LOCK_THRESHOLD_Q));
         combo = sel(fast, combo, cmb);
         phi_o = sel(at, cmb, phi);
-        const v8u d = sub(cmb, phi);
+        const vx d = sub(cmb, phi);
         psi_o = sel(fast, psi_far, sel(at, zero, neg_if(d, not_(sum))));
         lock = and_(at, sel(sum, k32((uint32_t)CARDAN_LOCK_SUM), k32((uint32_t)CARDAN_LOCK_DIFF)));
     }
@@ -729,7 +729,7 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
     }
     if (alt != NULL) {
         /* put_angles_q's other set: phi and psi + pi, theta -theta (Eulerian) or pi - theta */
-        const v8u hp = k32(0x80000000u);
+        const vx hp = k32(0x80000000u);
         records(add(phi_o, hp), sub(euler ? zero : hp, theta), add(psi_o, hp), combo, rec);
         for (int l = 0; l < LANES; l++) {
             if (!(done & (1u << l))) {
