@@ -33,8 +33,7 @@
 #define N_QLOCK 96   /* quaternions at exact locks and midpoints (x 12 sequences each) */
 #define N_NOISY 100  /* perturbed matrices within the tolerance (Newton-Schulz path) */
 #define N_BAD   24   /* matrices beyond the tolerance (error path) */
-#define N_EDGE  200  /* rotations moved by 1..12 LSB (either side of the matrix check's shortcuts) \
-                      */
+#define N_EDGE  200  /* rotations moved by 1..12 LSB (about the deviation shortcut) */
 #define N_EPS   8    /* near-lock offsets per lock matrix */
 #define N_WALK  400  /* tracker samples per sequence */
 #define N_JOINT 100  /* joint angle pairs */
