@@ -184,7 +184,9 @@ cardan_status cardan_angles_from_matrix_q30(cardan_seq seq, const int32_t t[9],
  * the error of the first matrix that failed, or CARDAN_OK; a failed matrix
  * leaves out[i] and alt[i] untouched and the rest go on.  On x86-64 CPUs with
  * AVX2 24 matrices at a time in vector lanes (for host simulation of
- * recorded series); elsewhere a loop over the single call.  t must not
+ * recorded series; they use float conversions and a division, which may set
+ * the inexact flag, and run only under round to nearest with inexact
+ * masked, else the loop); elsewhere a loop over the single call.  t must not
  * overlap out, alt or st.
  */
 cardan_status cardan_angles_from_matrices_q30(cardan_seq seq, size_t n, const int32_t *t,

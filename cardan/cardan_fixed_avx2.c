@@ -23,8 +23,9 @@
  * combination's pair (theta's and psi's atan2 have none).
  *
  * A block is three groups of eight lanes worked side by side (see vx).  The
- * last 1..23 matrices of a call are padded to a block with identity
- * matrices, whose lanes are computed and dropped.
+ * last 8..23 matrices of a call are padded to a block with identity
+ * matrices, whose lanes are computed and dropped; fewer than eight take the
+ * single call.
  */
 #include <immintrin.h>
 #include <stddef.h>
@@ -255,11 +256,13 @@ AI vx float_exp(vx v)
 }
 /*
  * recip_tab[k] for k in 0..255 without a gather (a gather of eight is the
- * slowest operation of the block): round(2^24 / (256.5 + k)), the quotient
- * (exact operands) rounded to float by vdivps, then to the nearest integer.
- * Every entry equals the table's (test_fixed checks all 256; the nearest
- * exact quotient to a tie is 0.00064 from it); both roundings are MXCSR's,
- * which must be round to nearest (the entry point checks it).
+ * slowest operation of the block): 2^24 / (256.5 + k) of exact operands,
+ * rounded to float by vdivps (correctly, IEEE 754), then to the nearest
+ * integer, ties to even.  Under round to nearest (the entry point checks
+ * MXCSR) that is a fixed function of k, and it equals every entry of the
+ * table (test_fixed checks all 256), though not by a margin everywhere: for
+ * k = 136 the exact quotient is 42744.49936, its float 42744.5, and the tie
+ * goes to the table's 42744.
  */
 AI __m256i recip_seed_g(__m256i k)
 {
@@ -743,6 +746,18 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
     return done;
 }
 
+/* *d = *s member by member (the padding bytes of *d stay as the caller left them, as the single
+ * call and the full blocks leave them) */
+static void copy_angles(cardan_angles_q *d, const cardan_angles_q *s)
+{
+    d->phi = s->phi;
+    d->theta = s->theta;
+    d->psi = s->psi;
+    d->combo = s->combo;
+    d->lock = s->lock;
+    d->alt = s->alt;
+}
+
 cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, const int32_t *t,
                                                    cardan_angles_q *out, cardan_angles_q *alt,
                                                    cardan_status *st)
@@ -764,8 +779,11 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
         unsigned done;
         if (cnt == LANES) {
             done = block(si, ti, oi, ai);
+        } else if (cnt < GROUP) {
+            /* fewer than eight left: single calls are faster than a padded block */
+            done = 0u;
         } else {
-            /* the last 1..23 matrices, padded to a block with identity matrices */
+            /* the last 8..23 matrices, padded to a block with identity matrices */
             int32_t tp[9 * LANES];
             cardan_angles_q op[LANES];
             cardan_angles_q ap[LANES];
@@ -775,9 +793,9 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
             done = block(si, tp, op, ai != NULL ? ap : NULL) & (0xFFFFFFFFu >> (32 - cnt));
             for (size_t l = 0; l < cnt; l++) {
                 if (done & (1u << l)) {
-                    oi[l] = op[l];
+                    copy_angles(&oi[l], &op[l]);
                     if (ai != NULL) {
-                        ai[l] = ap[l];
+                        copy_angles(&ai[l], &ap[l]);
                     }
                 }
             }

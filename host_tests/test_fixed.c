@@ -21,6 +21,9 @@
 #include "cardan_fixed_host.h"
 #include "cardan_fixed_internal.h" /* the many-matrix entry's loop and AVX2 lanes */
 #include "cardan_internal.h"
+#if defined(CARDAN_TEST_AVX2)
+#include <xmmintrin.h> /* MXCSR */
+#endif
 #include "many_check.h"
 #include "reference.h"
 #include "testlib.h"
@@ -2302,6 +2305,13 @@ static void test_matrices_same_bits(void)
         }
         CHECK(bad_modes == 0, "%ld mismatches of the AVX2 entry under directed rounding",
               bad_modes);
+        /* the inexact exception unmasked (MXCSR bit 12 clear): the lanes' float steps would
+         * trap (SIGFPE ends this program); the entry must take the loop */
+        const unsigned csr = _mm_getcsr();
+        _mm_setcsr(csr & ~0x1000u);
+        const long bad_trap = many_check_q_avx2(seq_of(3), tm, o1, a1, o2, a2, st, st2);
+        _mm_setcsr(csr);
+        CHECK(bad_trap == 0, "%ld mismatches of the AVX2 entry with inexact unmasked", bad_trap);
     }
 #endif
     test_figure("many Q30 matrices",
