@@ -800,6 +800,15 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
                 }
             }
         }
+        if (done == (0xFFFFFFFFu >> (32 - cnt))) {
+            /* every matrix done by the lanes: all OK, first unchanged */
+            if (st != NULL) {
+                for (size_t l = 0; l < cnt; l++) {
+                    st[i + l] = CARDAN_OK;
+                }
+            }
+            continue;
+        }
         for (size_t l = 0; l < cnt; l++) {
             cardan_status s = CARDAN_OK;
             if (!(done & (1u << l))) {
