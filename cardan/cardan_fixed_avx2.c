@@ -538,10 +538,11 @@ AI vx rotation_deviation(const vx e[9], vx *bad)
 }
 
 /*
- * e[i] = entry i of the eight matrices at t (9 entries each): entries 0..7 by
- * an 8 x 8 transpose of eight unaligned rows, entry 8 by a gather.
+ * e[i].g[g] = entry i of the eight matrices at t (9 entries each), group g:
+ * entries 0..7 by an 8 x 8 transpose of eight unaligned rows, entry 8 by a
+ * gather.
  */
-static inline __attribute__((always_inline)) void load8(const int32_t *t, __m256i e[9])
+static inline __attribute__((always_inline)) void load8(const int32_t *t, vx e[9], int g)
 {
 #define ROW(l) _mm256_loadu_si256((const __m256i *)(const void *)(t + 9 * (l)))
     const __m256i r0 = ROW(0);
@@ -573,28 +574,24 @@ static inline __attribute__((always_inline)) void load8(const int32_t *t, __m256
     const __m256i q6 = _mm256_unpacklo_epi64(p5, p7);
     const __m256i q7 = _mm256_unpackhi_epi64(p5, p7);
     /* and the 128-bit halves of rows 0..3 and 4..7 joined */
-    e[0] = _mm256_permute2x128_si256(q0, q4, 0x20);
-    e[1] = _mm256_permute2x128_si256(q1, q5, 0x20);
-    e[2] = _mm256_permute2x128_si256(q2, q6, 0x20);
-    e[3] = _mm256_permute2x128_si256(q3, q7, 0x20);
-    e[4] = _mm256_permute2x128_si256(q0, q4, 0x31);
-    e[5] = _mm256_permute2x128_si256(q1, q5, 0x31);
-    e[6] = _mm256_permute2x128_si256(q2, q6, 0x31);
-    e[7] = _mm256_permute2x128_si256(q3, q7, 0x31);
+    e[0].g[g] = _mm256_permute2x128_si256(q0, q4, 0x20);
+    e[1].g[g] = _mm256_permute2x128_si256(q1, q5, 0x20);
+    e[2].g[g] = _mm256_permute2x128_si256(q2, q6, 0x20);
+    e[3].g[g] = _mm256_permute2x128_si256(q3, q7, 0x20);
+    e[4].g[g] = _mm256_permute2x128_si256(q0, q4, 0x31);
+    e[5].g[g] = _mm256_permute2x128_si256(q1, q5, 0x31);
+    e[6].g[g] = _mm256_permute2x128_si256(q2, q6, 0x31);
+    e[7].g[g] = _mm256_permute2x128_si256(q3, q7, 0x31);
     const __m256i idx9 = _mm256_setr_epi32(0, 9, 18, 27, 36, 45, 54, 63);
-    e[8] = _mm256_i32gather_epi32((const int *)(const void *)(t + 8), idx9, 4);
+    e[8].g[g] = _mm256_i32gather_epi32((const int *)(const void *)(t + 8), idx9, 4);
 }
 
 /* e[i] = entry i of the 24 matrices at t, a group of eight each */
 static inline __attribute__((always_inline)) void load_block(const int32_t *t, vx e[9])
 {
-    for (int g = 0; g < 3; g++) {
-        __m256i eg[9];
-        load8(t + 9 * GROUP * g, eg);
-        for (int i = 0; i < 9; i++) {
-            e[i].g[g] = eg[i];
-        }
-    }
+    load8(t, e, 0);
+    load8(t + 9 * GROUP, e, 1);
+    load8(t + 18 * GROUP, e, 2);
 }
 
 /* abs_sum: |u + v| (the sum modulo 2^32) and, in *neg, the lanes where u + v < 0 */
