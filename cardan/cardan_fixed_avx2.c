@@ -602,6 +602,12 @@ AI vx abs_sum(vx u, vx v, vx *neg)
     return neg_if(w, *neg);
 }
 
+/* the bits of lanes 0 .. n - 1 (n at most LANES, below 32) */
+static inline __attribute__((always_inline)) unsigned lane_mask(size_t n)
+{
+    return (1u << n) - 1u;
+}
+
 /* (a, b, c, d) of lane l of one group as one 128-bit record rec[l]: a 4 x 8 transpose */
 static inline __attribute__((always_inline)) void records8(__m256i a, __m256i b, __m256i c,
                                                            __m256i d, __m128i rec[GROUP])
@@ -711,7 +717,7 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
         lock = and_(at, sel(sum, k32((uint32_t)CARDAN_LOCK_SUM), k32((uint32_t)CARDAN_LOCK_DIFF)));
     }
 #undef M
-    const unsigned done = ~lanes_of(bad) & (0xFFFFFFFFu >> (32 - LANES));
+    const unsigned done = ~lanes_of(bad) & lane_mask(LANES);
     __m128i rec[LANES];
     records(phi_o, theta, psi_o, combo, rec);
     int32_t lk[LANES];
@@ -787,7 +793,7 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
             for (size_t k = 0; k < 9 * LANES; k++) {
                 tp[k] = k < 9 * cnt ? ti[k] : (k % 9 % 4 == 0 ? CARDAN_Q30_ONE : 0);
             }
-            done = block(si, tp, op, ai != NULL ? ap : NULL) & (0xFFFFFFFFu >> (32 - cnt));
+            done = block(si, tp, op, ai != NULL ? ap : NULL) & lane_mask(cnt);
             for (size_t l = 0; l < cnt; l++) {
                 if (done & (1u << l)) {
                     copy_angles(&oi[l], &op[l]);
@@ -797,7 +803,7 @@ cardan_status cardan_angles_from_matrices_q30_avx2(cardan_seq seq, size_t n, con
                 }
             }
         }
-        if (done == (0xFFFFFFFFu >> (32 - cnt))) {
+        if (done == lane_mask(cnt)) {
             /* every matrix done by the lanes: all OK, first unchanged */
             if (st != NULL) {
                 for (size_t l = 0; l < cnt; l++) {
