@@ -8,12 +8,19 @@ $(BENCH_BIN): tools/bench.c $(LIBCARDAN)
 	@mkdir -p $(dir $@)
 	$(CC) $(HOST_CFLAGS) $(BENCH_DEFS) -Icardan $< $(LIBCARDAN) -lm -o $@
 
-# make bench: median ns per extraction and ratio to the naive formulas.
-# BENCH_N rotations, BENCH_ROUNDS rounds.
+# make bench: median ns per extraction and ratio to the naive formulas
+# (BENCH_N rotations, BENCH_ROUNDS rounds), then the instruction counts on the
+# Cortex-M4F and M0 (make bench-target, tools/qemu/qemu.mk) where QEMU and the
+# Arm toolchain are installed (make deps installs them), else a SKIP line.
 BENCH_N ?= 1000000
 BENCH_ROUNDS ?= 7
 bench: $(BENCH_BIN)
 	$(BENCH_BIN) $(BENCH_N) $(BENCH_ROUNDS)
+	@if command -v $(QEMU_ARM) >/dev/null 2>&1 && command -v $(TARGET_CC) >/dev/null 2>&1; then \
+	  $(MAKE) --no-print-directory bench-target; \
+	else \
+	  echo "SKIP bench-target: $(QEMU_ARM) or $(TARGET_CC) not installed (make deps installs them)"; \
+	fi
 
 # make run: the main job, a simulated two-sensor node over a gait cycle decoded by the
 # consumer (run-sim, tools/sim.mk); make demo: the tracker through the CLI alone.
