@@ -603,6 +603,7 @@ AI vx abs_sum(vx u, vx v, vx *neg)
 }
 
 /* the bits of lanes 0 .. n - 1 (n at most LANES, below 32) */
+typedef char cardan_lanes_fit_a_mask[LANES < 32 ? 1 : -1];
 static inline __attribute__((always_inline)) unsigned lane_mask(size_t n)
 {
     return (1u << n) - 1u;

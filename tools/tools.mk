@@ -16,10 +16,14 @@ BENCH_N ?= 1000000
 BENCH_ROUNDS ?= 7
 bench: $(BENCH_BIN)
 	$(BENCH_BIN) $(BENCH_N) $(BENCH_ROUNDS)
-	@if command -v $(QEMU_ARM) >/dev/null 2>&1 && command -v $(TARGET_CC) >/dev/null 2>&1; then \
+	@missing=""; \
+	for t in $(QEMU_ARM) $(TARGET_CC); do \
+	  command -v $$t >/dev/null 2>&1 || missing="$$missing $$t"; \
+	done; \
+	if [ -z "$$missing" ]; then \
 	  $(MAKE) --no-print-directory bench-target; \
 	else \
-	  echo "SKIP bench-target: $(QEMU_ARM) or $(TARGET_CC) not installed (make deps installs them)"; \
+	  echo "SKIP bench-target:$$missing not installed (make deps installs them)"; \
 	fi
 
 # make run: the main job, a simulated two-sensor node over a gait cycle decoded by the
