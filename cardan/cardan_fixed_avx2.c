@@ -44,12 +44,13 @@
  * Per matrix on the x86-64 (Zen 4) this was measured on, 16 lanes took
  * about 0.8 of the time of 8, and 24 about 0.94 of 16; 32 were slower (spills).
  */
-typedef struct {
-    __m256i g[3];
-} vx;
+#define NGROUPS 3                 /* groups per block; the initialisers below list each one */
+#define GROUP   8                 /* lanes per AVX2 register */
+#define LANES   (NGROUPS * GROUP) /* matrices per block */
 
-#define GROUP 8           /* lanes per AVX2 register */
-#define LANES (3 * GROUP) /* matrices per block */
+typedef struct {
+    __m256i g[NGROUPS];
+} vx;
 
 #define AI static inline __attribute__((always_inline))
 /* op(a), op(a, b), op(a, b, c) for each group */
@@ -589,6 +590,7 @@ static inline __attribute__((always_inline)) void load8(const int32_t *t, vx e[9
 /* e[i] = entry i of the 24 matrices at t, a group of eight each */
 static inline __attribute__((always_inline)) void load_block(const int32_t *t, vx e[9])
 {
+    /* one call per group, written out (as a loop GCC keeps it a loop) */
     load8(t, e, 0);
     load8(t + 9 * GROUP, e, 1);
     load8(t + 18 * GROUP, e, 2);
@@ -635,7 +637,7 @@ static inline __attribute__((always_inline)) void records8(__m256i a, __m256i b,
 static inline __attribute__((always_inline)) void records(vx a, vx b, vx c, vx d,
                                                           __m128i rec[LANES])
 {
-    for (int g = 0; g < 3; g++) {
+    for (int g = 0; g < NGROUPS; g++) {
         records8(a.g[g], b.g[g], c.g[g], d.g[g], rec + GROUP * g);
     }
 }
@@ -722,7 +724,7 @@ static unsigned block(const cardan_seq_info *si, const int32_t *t, cardan_angles
     __m128i rec[LANES];
     records(phi_o, theta, psi_o, combo, rec);
     int32_t lk[LANES];
-    for (int g = 0; g < 3; g++) {
+    for (int g = 0; g < NGROUPS; g++) {
         _mm256_storeu_si256((__m256i *)(void *)(lk + GROUP * g), lock.g[g]);
     }
     for (int l = 0; l < LANES; l++) {
